@@ -70,7 +70,7 @@ class FluidSection:
     viscosity: float = spec(0.0, unit="m^2/s", ge=0.0, doc="kinematic viscosity (0: inviscid)")
     n_dummy_layers: int = spec(3, ge=2, le=6, doc="dummy particle layers behind each wall")
     cg_tolerance: float = spec(1e-8, gt=0.0, lt=1.0, doc="relative residual of the pressure solve")
-    symmetry: bool = spec(False, doc="model the half x >= x_c (body centreline) with a mirror wall")
+    symmetry: bool = spec(False, doc="model the half x >= x_c (body centreline): the fluid sees each particle's mirror image, no wall on the plane")
     gradient: str = spec("stabilised", choices=("stabilised", "corrected"),
                          doc="pressure gradient: p_j - p_min (Eq. 2.1.2), or kernel-corrected "
                              "p_j - p_i (docs/stability.md)")

@@ -131,11 +131,13 @@ def modal_count(cfg) -> int:
 
 
 @fluids.register("mps")
-def _mps(options, tank, blocks, probes, surfaces, tank_x0=0.0, tank_width=None):
+def _mps(options, tank, blocks, probes, surfaces, tank_x0=0.0, tank_width=None,
+         symmetry_plane=False, body_symmetry_x=None):
     from fluid_mps.builder import build_tank_scene
 
     return build_tank_scene(options, tank_width or tank.width, tank.height, blocks, probes=probes,
-                            wall_surfaces=surfaces, tank_x0=tank_x0)
+                            wall_surfaces=surfaces, tank_x0=tank_x0,
+                            symmetry_plane=symmetry_plane, body_symmetry_x=body_symmetry_x)
 
 
 def coupling_scheme(cfg, fluid, structure):

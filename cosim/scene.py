@@ -497,14 +497,31 @@ def build_scene(cfg: CaseConfig) -> Scene:
     if cfg.fluid.symmetry:
         tank_x0, tank_width, blocks, probes, coupled = _half_domain(cfg, structure, blocks, probes)
         surfaces = coupled.surfaces()
+    if cfg.fluid.symmetry:
+        extra = {"symmetry_plane": True}
+    else:
+        extra = {"body_symmetry_x": _body_symmetry(cfg, structure)} if structure else {}
     fluid = _wrap_value_error("fluid", fluids.create, cfg.fluid.solver, options, tank, blocks,
-                              probes, surfaces, tank_x0=tank_x0, tank_width=tank_width)
+                              probes, surfaces, tank_x0=tank_x0, tank_width=tank_width, **extra)
     scheme = coupling_scheme(cfg, fluid, coupled) if structure is not None else None
     scene = Scene(cfg, fluid, structure, scheme, start, sensor_positions,
                   arch_names=tuple(section.arch_parts()) if cfg.body is not None else ())
     if cfg.fluid.symmetry:
         scene.full_loads = coupled.map.full_loads
     return scene
+
+
+def _body_centreline(cfg: CaseConfig) -> float:
+    return cfg.body.x if cfg.body.x >= 0 else cfg.tank.width / 2
+
+
+def _body_symmetry(cfg: CaseConfig, structure) -> float | None:
+    """The body's centreline x if its surfaces together are their own mirror image about it
+    (the fluid then gives it mirror-symmetric dummies), else None."""
+    from cosim.symmetry import is_symmetric
+
+    x_c = _body_centreline(cfg)
+    return x_c if is_symmetric(structure.surfaces(), x_c) else None
 
 
 def _half_domain(cfg: CaseConfig, structure, blocks, probes):
@@ -515,7 +532,7 @@ def _half_domain(cfg: CaseConfig, structure, blocks, probes):
     if structure is None:
         raise ConfigError("fluid.symmetry", "a half domain is mirrored about a body's centreline: "
                           "this case has no [body]")
-    x_c = cfg.body.x if cfg.body.x >= 0 else cfg.tank.width / 2
+    x_c = _body_centreline(cfg)
     if abs(x_c - cfg.tank.width / 2) > 1e-9:
         raise ConfigError("fluid.symmetry", f"the body centreline (x = {x_c:g} m) must be the tank "
                           f"centre ({cfg.tank.width / 2:g} m) for a symmetric half domain")

@@ -1,9 +1,12 @@
 """Symmetric half-domain scenes (`fluid.symmetry = true`): model x >= x_c only.
 
 A scene symmetric about its body's centreline x = x_c (the trimaran, the wedge) is modelled on
-the half x >= x_c, with the tank's left wall on the centreline. The MPS fluid is inviscid and its
-walls impose only the normal condition (no tangential stress), so a wall on the symmetry plane is
-a mirror: the flow of the half equals the flow of the whole by symmetry.
+the half x >= x_c. The fluid has a symmetry plane there (fluid_mps MPSFluid.mirror_x): every
+kernel sees each particle's mirror image (2 x_c - x, y) with velocity (-u, v) and the same
+pressure, and there is no wall on the plane, so the half computes the flow of the whole to the
+solvers' tolerances (tests/test_mps_mirror.py, tests/test_symmetry.py). The body's dummies are
+made for the half and mirrored in both scenes (MPSFluid.surfaces_from), so a full scene of a
+symmetric body is exactly symmetric too.
 
 The structure still sees the whole body. `HalfDomainStructure` wraps it: the fluid gets only
 the points of the half (x > x_c), and the loads on the other half are the mirror images of the
@@ -50,6 +53,15 @@ class MirrorMap:
             if loads.pressures:
                 pressures[name] = np.array([loads.pressures[n][i] for n, i in zip(hn, hi)])
         return SurfaceLoad(forces=forces, pressures=pressures)
+
+
+def is_symmetric(surfaces: list[Surface], x_c: float) -> bool:
+    """The surfaces together are their own mirror image about x = x_c (no point on the line)."""
+    try:
+        MirrorMap(surfaces, half_surfaces(surfaces, x_c), x_c)
+    except ValueError:
+        return False
+    return all(np.all(np.abs(s.points[:, 0] - x_c) > 1e-9) for s in surfaces)
 
 
 def half_surfaces(full: list[Surface], x_c: float) -> list[Surface]:

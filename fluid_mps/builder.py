@@ -31,13 +31,17 @@ def build_tank_scene(options: MPSOptions, tank_width: float, tank_height: float,
                      water_blocks: list[tuple[float, float, float, float]],
                      probes: list[tuple[str, float, float, float]] | None = None,
                      wall_surfaces: list[Surface] | None = None,
-                     tank_x0: float = 0.0) -> MPSFluid:
+                     tank_x0: float = 0.0, symmetry_plane: bool = False,
+                     body_symmetry_x: float | None = None) -> MPSFluid:
     """Build an MPSFluid: tank walls (group "tank"), fluid lattice blocks, probes, surfaces.
 
     Probes are (name, x, y, radius): the mean pressure of the wall particles within radius of
     (x, y), on any wall. wall_surfaces are structure Surfaces placed as given (moving groups,
     positions set each step through SurfaceMotion). Bad input raises ValueError naming the
-    parameter.
+    parameter. symmetry_plane: the tank's left face x = tank_x0 is a mirror plane, not a wall
+    (the scene is the half of a symmetric one; MPSFluid.mirror_x). body_symmetry_x: the wall
+    surfaces together are symmetric about this x; their dummies are made symmetric too
+    (MPSFluid.surfaces_from).
     """
     l0 = options.spacing
     for name, val in (("tank_width", tank_width), ("tank_height", tank_height)):
@@ -72,13 +76,15 @@ def build_tank_scene(options: MPSOptions, tank_width: float, tank_height: float,
     if len(np.unique(np.round(fluid / (0.5 * l0)), axis=0)) < len(fluid):
         raise ValueError("water_blocks: blocks overlap")
     wall_xy, wall_n, wall_dl, dummy_xy = geometry.tank_walls(tank_x0, tank_width, tank_height, l0,
-                                                             options.n_dummy_layers)
+                                                             options.n_dummy_layers,
+                                                             open_left=symmetry_plane)
     parent = geometry.nearest_parent(dummy_xy, wall_xy)
     particles = assemble(fluid, wall_xy, wall_n, wall_dl, np.zeros(len(wall_xy), np.int32),
                          dummy_xy, parent)
-    fluid_solver = MPSFluid(options, particles, ["tank"], tank=(tank_x0, tank_width, tank_height))
+    fluid_solver = MPSFluid(options, particles, ["tank"], tank=(tank_x0, tank_width, tank_height),
+                            mirror_x=tank_x0 if symmetry_plane else None)
     if wall_surfaces:
-        fluid_solver.surfaces_from(list(wall_surfaces))
+        fluid_solver.surfaces_from(list(wall_surfaces), symmetry_x=body_symmetry_x)
     for k, pr in enumerate(probes or []):
         if len(pr) != 4:
             raise ValueError(f"probes[{k}] must be (name, x, y, radius), got {pr!r}")

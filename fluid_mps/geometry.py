@@ -26,12 +26,15 @@ def fluid_block(x0: float, y0: float, width: float, height: float, spacing: floa
     return xy
 
 
-def tank_walls(x0: float, width: float, height: float, spacing: float, n_dummy: int):
+def tank_walls(x0: float, width: float, height: float, spacing: float, n_dummy: int,
+               open_left: bool = False):
     """Open-top rectangular tank with inner faces x = x0, x = x0 + width, y = 0.
 
     Returns (wall_xy, wall_normal, wall_dl, dummy_xy). The wall layer is one U of particles l0/2
     outside the faces (corners included, with bisector normals); dummy layer m is the U at
     (m + 1/2) l0, so the corner blocks are filled. Side walls reach at least `height`.
+    open_left: no wall at x = x0 (a symmetry plane there): the floor and its dummies start l0/2
+    right of x0, and their mirror images continue the lattice.
     """
     h = spacing
     nb = round(width / h) + 2          # bottom wall particles, corners included
@@ -40,6 +43,8 @@ def tank_walls(x0: float, width: float, height: float, spacing: float, n_dummy: 
     ys = -0.5 * h + h * np.arange(ny)
     walls, normals = [], []
     for k, xv in enumerate(xs):
+        if k == 0 and open_left:
+            continue
         walls.append((xv, -0.5 * h))
         if k == 0:
             normals.append((np.sqrt(0.5), np.sqrt(0.5)))
@@ -48,17 +53,20 @@ def tank_walls(x0: float, width: float, height: float, spacing: float, n_dummy: 
         else:
             normals.append((0.0, 1.0))
     for yv in ys[1:]:
-        walls.append((xs[0], yv))
-        normals.append((1.0, 0.0))
+        if not open_left:
+            walls.append((xs[0], yv))
+            normals.append((1.0, 0.0))
         walls.append((xs[-1], yv))
         normals.append((-1.0, 0.0))
     dummies = []
     for m in range(1, n_dummy + 1):
         xl, xr, yb = xs[0] - m * h, xs[-1] + m * h, -0.5 * h - m * h
         for xv in xl + h * np.arange(nb + 2 * m):
-            dummies.append((xv, yb))
+            if not (open_left and xv < x0):
+                dummies.append((xv, yb))
         for yv in yb + h * np.arange(1, ny + m):
-            dummies.append((xl, yv))
+            if not open_left:
+                dummies.append((xl, yv))
             dummies.append((xr, yv))
     wall_xy = np.array(walls)
     return wall_xy, np.array(normals), np.full(len(wall_xy), h), np.array(dummies)

@@ -4,6 +4,13 @@ Argument naming: arrays over all particles are indexed by j (the neighbour), row
 particle: fluid or wall). The neighbour list is CSR: the neighbours of row i are
 nbr[start[i]:start[i + 1]], with the separation dx = x_j - x_i, dy = y_j - y_i and distance r
 (floored at r_min so that coincident particles keep a finite weight).
+
+Symmetry plane (`mirror_x`): the scene is the half x > mirror_x of a domain symmetric about
+x = mirror_x. Each particle j of that half also stands for its image (2 mirror_x - x_j, y_j), and
+a row's list holds the images within the radius too (the row's own image included), with the
+image separation in dx and sign[k] = -1: a vector field of the image is (-u_j, v_j). For a
+direct neighbour sign[k] = +1. Particles within 1e-9 l0 of the plane have no image (it would
+coincide with them).
 """
 
 from __future__ import annotations
@@ -22,6 +29,7 @@ class NeighborList:
     dy: np.ndarray
     r: np.ndarray
     radius: float
+    sign: np.ndarray | None = None    # +1 direct neighbour, -1 mirror image (symmetry plane)
 
     @property
     def n_pairs(self) -> int:
@@ -65,44 +73,73 @@ def build_cells(x, y, xmin, ymin, cell, ncx, ncy):
 
 
 @njit(cache=True)
+def _scan_cells(x, y, i, qx, qy, mirror_x, image, cell_start, order, xs, ys, cid_q, ncx, ncy,
+                r2max, cap, base, k, buf_j, buf_d2, buf_s, plane_tol):
+    """Candidates j in the 3 x 3 cells around cell cid_q within the radius of row i at (qx, qy)
+    (image = True: j's image (2 mirror_x - x_j, y_j) against the row's position). Returns the
+    new slot count k, or -1 if the row overflows cap."""
+    cx = cid_q % ncx
+    cy = cid_q // ncx
+    for gy in range(max(cy - 1, 0), min(cy + 2, ncy)):
+        row = gy * ncx
+        m0 = cell_start[row + max(cx - 1, 0)]
+        m1 = cell_start[row + min(cx + 2, ncx)]
+        for m in range(m0, m1):
+            if image:
+                if xs[m] - mirror_x <= plane_tol:
+                    continue
+                ddx = (2.0 * mirror_x - xs[m]) - qx
+            else:
+                ddx = xs[m] - qx
+            ddy = ys[m] - qy
+            d2 = ddx * ddx + ddy * ddy
+            if d2 < r2max:
+                j = order[m]
+                if image or j != i:
+                    if k == cap:
+                        return -1
+                    buf_j[base + k] = j
+                    buf_d2[base + k] = d2
+                    buf_s[base + k] = -1.0 if image else 1.0
+                    k += 1
+    return k
+
+
+@njit(cache=True)
 def _neighbor_csr(x, y, n_rows, cell_start, order, cid, ncx, ncy, radius, r_min, cap,
-                  xs, ys, buf_j, buf_d2, count, nbr, dxs, dys, rs):
-    """One pass over the 3 x 3 cells around each row, into `cap` buffer slots per row, then
-    compaction into the CSR arrays (all preallocated by the caller and reused every step).
+                  xs, ys, buf_j, buf_d2, buf_s, count, nbr, dxs, dys, rs, sgn, mirror_x,
+                  xmin, ymin, plane_tol):
+    """One pass over the 3 x 3 cells around each row (and, next to a symmetry plane, around
+    the row's mirror point for the images), into `cap` buffer slots per row, then compaction
+    into the CSR arrays (all preallocated by the caller and reused every step).
 
     Coordinates are gathered in cell order first, so the candidate scan reads memory in
-    sequence. Returns the number of pairs, or -1 if a row had more than cap neighbours.
+    sequence. mirror_x = NaN: no symmetry plane. Returns the number of pairs, or -1 if a row
+    had more than cap neighbours.
     """
     r2max = radius * radius
     n = x.size
+    mirrored = not np.isnan(mirror_x)
     for m in range(n):
         xs[m] = x[order[m]]
         ys[m] = y[order[m]]
     count[0] = 0
     for i in range(n_rows):
-        c = cid[i]
-        cx = c % ncx
-        cy = c // ncx
-        k = 0
         base = i * cap
-        xi = x[i]
-        yi = y[i]
-        for gy in range(max(cy - 1, 0), min(cy + 2, ncy)):
-            row = gy * ncx
-            m0 = cell_start[row + max(cx - 1, 0)]
-            m1 = cell_start[row + min(cx + 2, ncx)]
-            for m in range(m0, m1):
-                ddx = xs[m] - xi
-                ddy = ys[m] - yi
-                d2 = ddx * ddx + ddy * ddy
-                if d2 < r2max:
-                    j = order[m]
-                    if j != i:
-                        if k == cap:
-                            return -1
-                        buf_j[base + k] = j
-                        buf_d2[base + k] = d2
-                        k += 1
+        k = _scan_cells(x, y, i, x[i], y[i], mirror_x, False, cell_start, order, xs, ys,
+                        cid[i], ncx, ncy, r2max, cap, base, 0, buf_j, buf_d2, buf_s, plane_tol)
+        if k < 0:
+            return -1
+        if mirrored and x[i] - mirror_x < radius:
+            # images j' within the radius of i  <=>  real j within the radius of i's image
+            mx = 2.0 * mirror_x - x[i]
+            cx = min(max(int((mx - xmin) / radius), 0), ncx - 1)
+            cy = min(max(int((y[i] - ymin) / radius), 0), ncy - 1)
+            k = _scan_cells(x, y, i, x[i], y[i], mirror_x, True, cell_start, order, xs, ys,
+                            cy * ncx + cx, ncx, ncy, r2max, cap, base, k, buf_j, buf_d2, buf_s,
+                            plane_tol)
+            if k < 0:
+                return -1
         count[i + 1] = k
     for i in range(n_rows):
         count[i + 1] += count[i]
@@ -111,10 +148,12 @@ def _neighbor_csr(x, y, n_rows, cell_start, order, cid, ncx, ncy, radius, r_min,
         q = count[i]
         for k in range(count[i + 1] - count[i]):
             j = buf_j[base + k]
+            s = buf_s[base + k]
             nbr[q] = j
-            dxs[q] = x[j] - x[i]
+            dxs[q] = (x[j] if s > 0.0 else 2.0 * mirror_x - x[j]) - x[i]
             dys[q] = y[j] - y[i]
             rs[q] = max(np.sqrt(buf_d2[base + k]), r_min)
+            sgn[q] = s
             q += 1
     return count[n_rows]
 
@@ -124,8 +163,9 @@ class NeighborSearch:
     some 10 MB each step cost more than the search itself at 10k particles)."""
 
     def __init__(self, radius: float, r_min: float, box: tuple[float, float, float, float],
-                 cap: int = 64) -> None:
+                 cap: int = 64, mirror_x: float | None = None) -> None:
         self.radius = radius
+        self.mirror_x = float("nan") if mirror_x is None else float(mirror_x)
         self.r_min = r_min
         self.box = box
         self.cap = cap
@@ -136,6 +176,8 @@ class NeighborSearch:
         self._xs, self._ys = np.empty(n), np.empty(n)
         self._buf_j = np.empty(n_rows * c, np.int64)
         self._buf_d2 = np.empty(n_rows * c)
+        self._buf_s = np.empty(n_rows * c)
+        self._sgn = np.empty(n_rows * c)
         self._count = np.zeros(n_rows + 1, np.int64)
         self._nbr = np.empty(n_rows * c, np.int64)
         self._dx, self._dy, self._r = np.empty(n_rows * c), np.empty(n_rows * c), np.empty(n_rows * c)
@@ -156,24 +198,36 @@ class NeighborSearch:
                 self._allocate(len(x), n_rows)
             total = _neighbor_csr(x, y, n_rows, cell_start, order, cid, ncx, ncy, self.radius,
                                   self.r_min, self.cap, self._xs, self._ys, self._buf_j,
-                                  self._buf_d2, self._count, self._nbr, self._dx, self._dy,
-                                  self._r)
+                                  self._buf_d2, self._buf_s, self._count, self._nbr, self._dx,
+                                  self._dy, self._r, self._sgn, self.mirror_x, xmin, ymin,
+                                  1e-9 * self.radius)
             if total >= 0:
                 break
             self.cap *= 2
             self._size = (-1, -1)
         return NeighborList(start=self._count, nbr=self._nbr[:total], dx=self._dx[:total],
-                            dy=self._dy[:total], r=self._r[:total], radius=self.radius)
+                            dy=self._dy[:total], r=self._r[:total], radius=self.radius,
+                            sign=self._sgn[:total])
 
 
 def neighbor_list(x: np.ndarray, y: np.ndarray, n_rows: int, radius: float, r_min: float,
-                  box: tuple[float, float, float, float]) -> NeighborList:
+                  box: tuple[float, float, float, float],
+                  mirror_x: float | None = None) -> NeighborList:
     """One-off neighbour list (tests, set-up); the solver keeps a NeighborSearch."""
-    return NeighborSearch(radius, r_min, box)(x, y, n_rows)
+    return NeighborSearch(radius, r_min, box, mirror_x=mirror_x)(x, y, n_rows)
 
 
-def brute_force_pairs(x: np.ndarray, y: np.ndarray, n_rows: int, radius: float) -> set[tuple[int, int]]:
-    """Pure-numpy reference of the neighbour pairs (i < n_rows, j any), for tests."""
+def brute_force_pairs(x: np.ndarray, y: np.ndarray, n_rows: int, radius: float,
+                      mirror_x: float | None = None) -> set[tuple]:
+    """Pure-numpy reference of the neighbour pairs (i < n_rows, j any), for tests; with a
+    symmetry plane also the image pairs, as (i, j, -1) (direct ones stay (i, j))."""
     d2 = (x[None, :] - x[:n_rows, None]) ** 2 + (y[None, :] - y[:n_rows, None]) ** 2
     i, j = np.nonzero(d2 < radius * radius)
-    return {(a, b) for a, b in zip(i.tolist(), j.tolist()) if a != b}
+    pairs = {(a, b) for a, b in zip(i.tolist(), j.tolist()) if a != b}
+    if mirror_x is not None:
+        xi = 2 * mirror_x - x
+        d2 = (xi[None, :] - x[:n_rows, None]) ** 2 + (y[None, :] - y[:n_rows, None]) ** 2
+        d2[:, x - mirror_x <= 1e-9 * radius] = np.inf
+        i, j = np.nonzero(d2 < radius * radius)
+        pairs |= {(a, b, -1) for a, b in zip(i.tolist(), j.tolist())}
+    return pairs

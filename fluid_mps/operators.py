@@ -64,8 +64,10 @@ def close_number_density(start, nbr, r, re, spacing, n0, n_rows):
 
 
 @njit(cache=True)
-def divergence(start, nbr, dx, dy, r, u, v, re, n0, n_rows):
-    """Eq. 2.1.2-3: div u_i = d/n0 sum_j (u_j - u_i).(r_j - r_i) / r_ij^2 w(r_ij)."""
+def divergence(start, nbr, dx, dy, r, u, v, re, n0, n_rows, sign=None):
+    """Eq. 2.1.2-3: div u_i = d/n0 sum_j (u_j - u_i).(r_j - r_i) / r_ij^2 w(r_ij).
+
+    sign (the neighbour list's, symmetry plane): an image neighbour moves with (-u_j, v_j)."""
     out = np.zeros(n_rows)
     c = DIM / n0
     for i in range(n_rows):
@@ -75,7 +77,8 @@ def divergence(start, nbr, dx, dy, r, u, v, re, n0, n_rows):
             if rk < re:
                 j = nbr[k]
                 w = re / rk - 1.0
-                s += ((u[j] - u[i]) * dx[k] + (v[j] - v[i]) * dy[k]) / (rk * rk) * w
+                uj = u[j] if sign is None else sign[k] * u[j]
+                s += ((uj - u[i]) * dx[k] + (v[j] - v[i]) * dy[k]) / (rk * rk) * w
         out[i] = c * s
     return out
 
@@ -106,15 +109,18 @@ def gradient(start, nbr, dx, dy, r, phi, phi_ref, re, n0, n_rows):
 
 
 @njit(cache=True)
-def laplacian(start, nbr, r, phi, re, n0, lam, n_rows):
-    """Eq. 2.1.2-2: lap phi_i = 2d/(lambda n0) sum_j (phi_j - phi_i) w(r_ij)."""
+def laplacian(start, nbr, r, phi, re, n0, lam, n_rows, sign=None):
+    """Eq. 2.1.2-2: lap phi_i = 2d/(lambda n0) sum_j (phi_j - phi_i) w(r_ij).
+
+    sign (symmetry plane): phi is odd under the mirror (the x velocity), its image is -phi_j."""
     out = np.zeros(n_rows)
     c = 2.0 * DIM / (lam * n0)
     for i in range(n_rows):
         s = 0.0
         for k in range(start[i], start[i + 1]):
             if r[k] < re:
-                s += (phi[nbr[k]] - phi[i]) * (re / r[k] - 1.0)
+                pj = phi[nbr[k]] if sign is None else sign[k] * phi[nbr[k]]
+                s += (pj - phi[i]) * (re / r[k] - 1.0)
         out[i] = c * s
     return out
 
@@ -204,12 +210,12 @@ def corrected_gradient(start, nbr, dx, dy, r, phi, skip, re, n0, n_rows, min_det
 
 @njit(cache=True)
 def wall_normal_repulsion(start, nbr, dx, dy, r, strength, nx, ny, parent, re, n0, n_rows,
-                          n_fluid, n_active):
+                          n_fluid, n_active, sign=None):
     """The repulsive part of the stabilised gradient, strength_i d/n0 sum_j r_ij / r^2 w
     (strength_i = k (p_i - p^_i)), with only the wall-normal component of r_ij kept for wall and
     dummy neighbours: against the fixed wall lattice the tangential part of this compressive
     'spring' term has a negative transverse stiffness and slides the first fluid column along
-    the wall."""
+    the wall. sign (symmetry plane): an image wall particle's normal is (-n_x, n_y)."""
     gx = np.zeros(n_rows)
     gy = np.zeros(n_rows)
     c = DIM / n0
@@ -226,8 +232,9 @@ def wall_normal_repulsion(start, nbr, dx, dy, r, strength, nx, ny, parent, re, n
                     sy += f * dy[k]
                 else:
                     w = j if j < n_active else parent[j]
-                    d = dx[k] * nx[w] + dy[k] * ny[w]
-                    sx += f * d * nx[w]
+                    wx = nx[w] if sign is None else sign[k] * nx[w]
+                    d = dx[k] * wx + dy[k] * ny[w]
+                    sx += f * d * wx
                     sy += f * d * ny[w]
         gx[i] = c * strength[i] * sx
         gy[i] = c * strength[i] * sy

@@ -135,6 +135,9 @@ def assemble_ppe(start, nbr, r, re, n_rows, dirichlet, extra_diagonal):
 
     A_ii = sum_{j active} w_ij + extra_i, A_ij = -w_ij for active, non-Dirichlet j. Dummy
     neighbours (j >= n_rows) are zero-gradient and do not appear. Dirichlet rows are A_ii = 1.
+    A row's own mirror image (symmetry plane, j = i) carries p_i: w (p_i - p_i) = 0, left out;
+    the image of another particle j is a second entry in column j (the matrix stays symmetric:
+    w(|r_i - r_j'|) = w(|r_i' - r_j|)).
     """
     indptr = np.zeros(n_rows + 1, np.int64)
     for i in range(n_rows):
@@ -142,7 +145,7 @@ def assemble_ppe(start, nbr, r, re, n_rows, dirichlet, extra_diagonal):
         if not dirichlet[i]:
             for k in range(start[i], start[i + 1]):
                 j = nbr[k]
-                if j < n_rows and r[k] < re and not dirichlet[j]:
+                if j < n_rows and j != i and r[k] < re and not dirichlet[j]:
                     c += 1
         indptr[i + 1] = indptr[i] + c
     nnz = indptr[n_rows]
@@ -158,7 +161,7 @@ def assemble_ppe(start, nbr, r, re, n_rows, dirichlet, extra_diagonal):
         q = m + 1
         for k in range(start[i], start[i + 1]):
             j = nbr[k]
-            if j < n_rows and r[k] < re:
+            if j < n_rows and j != i and r[k] < re:
                 w = re / r[k] - 1.0
                 diag += w
                 if not dirichlet[j]:

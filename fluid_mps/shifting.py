@@ -14,10 +14,12 @@ from numba import njit
 
 
 @njit(cache=True)
-def shift_particles(start, nbr, x, y, surface, n_fluid, re, n0, amplitude, cap):
+def shift_particles(start, nbr, x, y, surface, n_fluid, re, n0, amplitude, cap, sign=None,
+                    mirror_x=0.0):
     """Apply the shift in place (computed for all fluid particles first, then applied).
 
     amplitude = A l0 u_max dt (m^2), cap = largest shift (m). Returns the largest shift applied.
+    Image neighbours (sign = -1) sit at (2 mirror_x - x_j, y_j) (symmetry plane).
     """
     sx = np.zeros(n_fluid)
     sy = np.zeros(n_fluid)
@@ -28,7 +30,8 @@ def shift_particles(start, nbr, x, y, surface, n_fluid, re, n0, amplitude, cap):
         near = surface[i]
         for k in range(start[i], start[i + 1]):
             j = nbr[k]
-            ddx = x[j] - x[i]
+            xj = x[j] if sign is None or sign[k] > 0.0 else 2.0 * mirror_x - x[j]
+            ddx = xj - x[i]
             ddy = y[j] - y[i]
             r2 = ddx * ddx + ddy * ddy
             if r2 < re * re and r2 > 0.0:

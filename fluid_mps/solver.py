@@ -80,6 +80,36 @@ def _correct(x, y, u, v, gx, gy, dt, rho, n_fluid):
         y[i] += dt * dv
 
 
+def _mirror(xy: np.ndarray, plane: float) -> np.ndarray:
+    """Images (2 plane - x, y) of points (plane = 0 mirrors direction vectors)."""
+    out = np.array(xy, float).reshape(-1, 2).copy()
+    out[:, 0] = 2.0 * plane - out[:, 0]
+    return out
+
+
+def _ordered_run(pts: np.ndarray, nrm: np.ndarray, spacing: float):
+    """The points of a surface on one side of a symmetry line, as one run along the surface:
+    where the kept points of a closed outline wrap around the array's end, start the run after
+    the single gap (consecutive points more than 1.5 l0 apart)."""
+    if len(pts) < 3:
+        return pts, nrm
+    gap = np.linalg.norm(np.roll(pts, -1, axis=0) - pts, axis=1) > 1.5 * spacing
+    if gap.sum() == 1:
+        k = int(np.argmax(gap)) + 1
+        return np.roll(pts, -k, axis=0), np.roll(nrm, -k, axis=0)
+    return pts, nrm
+
+
+@njit(cache=True)
+def _reflect(x, u, n_fluid, mirror_x):
+    """Symmetry plane: a fluid particle that crossed x = mirror_x is its image's partner coming
+    the other way; put it back on its side, x -> 2 x_m - x, u -> -u."""
+    for i in range(n_fluid):
+        if x[i] < mirror_x:
+            x[i] = 2.0 * mirror_x - x[i]
+            u[i] = -u[i]
+
+
 @njit(cache=True)
 def _max_speed(u, v, n):
     m = 0.0
@@ -124,11 +154,15 @@ class MPSFluid:
     """Modified-MPS fluid solver over a ParticleSet (build it with builder.build_tank_scene).
 
     Attributes: time (s), step, n_particles, n_fluid, options, particles.
+
+    mirror_x: a symmetry plane x = mirror_x (the scene is the half x > mirror_x of a symmetric
+    domain): every kernel sees each particle's mirror image as well (neighbors.py), so the half
+    computes the flow of the whole; no wall stands on the plane.
     """
 
     def __init__(self, options: MPSOptions, particles: ParticleSet, group_names: list[str],
                  tank: tuple[float, float, float] | None = None,
-                 probes: list[Probe] | None = None) -> None:
+                 probes: list[Probe] | None = None, mirror_x: float | None = None) -> None:
         global _BLAS_LIMIT
         if _BLAS_LIMIT is None:
             _BLAS_LIMIT = threadpool_limits(limits=1, user_api="blas")
@@ -142,6 +176,7 @@ class MPSFluid:
         self.n0_grad, self.lam_grad = lattice_constants(self.re_grad, l0)
         self.n0_lap, self.lam_lap = lattice_constants(self.re_lap, l0)
         self.r_min = 0.1 * l0
+        self.mirror_x = None if mirror_x is None else float(mirror_x)
         self._probes: list[Probe] = list(probes or [])
         self._set_particles(particles, group_names)
         self.stats = StepStats()
@@ -173,7 +208,7 @@ class MPSFluid:
         self._box = (P.x[static].min() - pad, P.y[static].min() - pad,
                      P.x[static].max() + pad, P.y[static].max() + pad)
         self._probe_members = [self._resolve_probe(pr) for pr in self._probes]
-        self._search = NeighborSearch(self.re_lap, self.r_min, self._box)
+        self._search = NeighborSearch(self.re_lap, self.r_min, self._box, mirror_x=self.mirror_x)
         self._surface = np.zeros(P.n, np.bool_)
         self._n = np.zeros(P.n)
 
@@ -195,17 +230,26 @@ class MPSFluid:
         self._probe_members.append(self._resolve_probe(probe))
         self._probes.append(probe)
 
-    def surfaces_from(self, surfaces: list[Surface], offset: tuple[float, float] = (0.0, 0.0)) -> None:
+    def surfaces_from(self, surfaces: list[Surface], offset: tuple[float, float] = (0.0, 0.0),
+                      symmetry_x: float | None = None) -> None:
         """Moving wall groups from structure Surfaces: one wall particle per Surface point at its
         reference position (+ offset), dummy layers behind it (opposite the normal). Fluid
         particles within 0.75 l0 of the new particles, or inside the body, are removed
-        (geometry.fluid_outside)."""
+        (geometry.fluid_outside).
+
+        A body symmetric about x = symmetry_x (the surfaces together are their own mirror image)
+        gets mirror-symmetric dummies: they are made for the half x > symmetry_x and mirrored
+        (geometry.polyline_dummies, which picks candidates in surface order, is not itself
+        mirror-symmetric). With a symmetry plane (mirror_x) the surfaces are that half and the
+        dummies are made the same way, so the half domain sees exactly the full domain's walls.
+        """
         o = self.options
         l0 = o.spacing
         P = self.particles
         off = np.asarray(offset, float)
         names = list(self.groups)
         moving = {g.name for g in self.groups.values() if g.moving}
+        plane = self.mirror_x if self.mirror_x is not None else symmetry_x
         wall_xy = np.column_stack([P.x[P.n_fluid:P.n_active], P.y[P.n_fluid:P.n_active]])
         wall_n = np.column_stack([P.nx[P.n_fluid:P.n_active], P.ny[P.n_fluid:P.n_active]])
         wall_dl = P.dl[P.n_fluid:P.n_active]
@@ -214,6 +258,7 @@ class MPSFluid:
         dummy_parent = P.parent[P.n_active:] - P.n_fluid
         fluid_xy = np.column_stack([P.x[:P.n_fluid], P.y[:P.n_fluid]])
         fluid_uv = np.column_stack([P.u[:P.n_fluid], P.v[:P.n_fluid]])
+        geo = []
         for s in surfaces:
             if s.name in names:
                 raise ValueError(f"wall_surfaces: duplicate surface name {s.name!r}")
@@ -223,29 +268,85 @@ class MPSFluid:
             if np.any(np.asarray(s.lengths) > 1.5 * l0):
                 raise ValueError(f"spacing: surface {s.name!r} has panels longer than 1.5 spacing "
                                  f"({np.max(s.lengths):.4g} m > 1.5 x {l0} m); sample it finer")
+            if self.mirror_x is not None and np.any(pts[:, 0] <= self.mirror_x):
+                raise ValueError(f"wall_surfaces: surface {s.name!r} reaches the symmetry plane "
+                                 f"x = {self.mirror_x:g} m (give only its points with x > x_m)")
+            names.append(s.name)
+            moving.add(s.name)
+            geo.append((s, pts, nrm))
+        dummies = self._surface_dummies([(pts, nrm) for _, pts, nrm in geo], wall_xy, wall_n,
+                                        dummy_xy, plane)
+        for (s, pts, nrm), dums in zip(geo, dummies):
             if len(wall_xy):
                 d, _ = cKDTree(np.concatenate([wall_xy, dummy_xy])).query(pts)
                 if np.any(d < 0.5 * l0):
                     raise ValueError(f"wall_surfaces: surface {s.name!r} overlaps another wall "
                                      f"group (a point is {d.min():.3g} m from its particles)")
-            all_w = np.concatenate([wall_xy, pts])
-            all_n = np.concatenate([wall_n, nrm])
-            dums = geometry.polyline_dummies(pts, nrm, l0, o.n_dummy_layers, all_w, all_n,
-                                             np.concatenate([wall_xy, dummy_xy, pts]))
             base = len(wall_xy)
             parent = geometry.nearest_parent(dums, pts) + base
-            gidx = len(names)
-            names.append(s.name)
-            moving.add(s.name)
-            wall_xy, wall_n = all_w, all_n
+            gidx = names.index(s.name)
+            wall_xy = np.concatenate([wall_xy, pts])
+            wall_n = np.concatenate([wall_n, nrm])
             wall_dl = np.concatenate([wall_dl, np.asarray(s.lengths, float)])
             wall_g = np.concatenate([wall_g, np.full(len(pts), gidx, np.int32)])
             dummy_xy = np.concatenate([dummy_xy, dums])
             dummy_parent = np.concatenate([dummy_parent, parent])
-            keep = geometry.fluid_outside(fluid_xy, pts, nrm, dums, l0, o.n_dummy_layers)
+            if self.mirror_x is not None:
+                # the whole body decides what is inside it: this half and its image
+                poly = np.concatenate([pts, _mirror(pts, plane)[::-1]])
+                pn = np.concatenate([nrm, _mirror(nrm, 0.0)[::-1]])
+                keep = geometry.fluid_outside(fluid_xy, poly, pn,
+                                              np.concatenate([dums, _mirror(dums, plane)]), l0,
+                                              o.n_dummy_layers)
+            else:
+                keep = geometry.fluid_outside(fluid_xy, pts, nrm, dums, l0, o.n_dummy_layers)
             fluid_xy, fluid_uv = fluid_xy[keep], fluid_uv[keep]
         new = assemble(fluid_xy, wall_xy, wall_n, wall_dl, wall_g, dummy_xy, dummy_parent, fluid_uv)
         self._set_particles(new, names, moving)
+
+    def _surface_dummies(self, geo, wall_xy, wall_n, dummy_xy, plane):
+        """Dummy layers of each new surface [(points, normals)], in order (each sees the walls
+        and dummies made before it). With a symmetry line `plane`: made from the points with
+        x > plane against the walls of both halves, kept where x > plane + 0.3 l0 (nearer, a
+        dummy and its image would be closer than the 0.6 l0 spacing rule), and, for a full
+        symmetric body (no mirror_x), completed by the images, each given to the surface that
+        holds the mirror of its parent."""
+        o = self.options
+        l0 = o.spacing
+        out = []
+        if plane is None:
+            for pts, nrm in geo:
+                all_w = np.concatenate([wall_xy, pts])
+                all_n = np.concatenate([wall_n, nrm])
+                dums = geometry.polyline_dummies(pts, nrm, l0, o.n_dummy_layers, all_w, all_n,
+                                                 np.concatenate([wall_xy, dummy_xy, pts]))
+                wall_xy, wall_n = all_w, all_n
+                dummy_xy = np.concatenate([dummy_xy, dums])
+                out.append(dums)
+            return out
+        tol = 1e-9 * l0
+        for pts, nrm in geo:
+            side = pts[:, 0] > plane + tol
+            hp, hn = _ordered_run(pts[side], nrm[side], l0)
+            if len(hp) == 0:
+                out.append(np.zeros((0, 2)))
+                continue
+            both = np.concatenate([hp, _mirror(hp, plane)])
+            both_n = np.concatenate([hn, _mirror(hn, 0.0)])
+            all_w = np.concatenate([wall_xy, both])
+            all_n = np.concatenate([wall_n, both_n])
+            dums = geometry.polyline_dummies(hp, hn, l0, o.n_dummy_layers, all_w, all_n,
+                                             np.concatenate([wall_xy, dummy_xy, both]))
+            dums = dums[dums[:, 0] > plane + 0.3 * l0]
+            wall_xy, wall_n = all_w, all_n
+            dummy_xy = np.concatenate([dummy_xy, dums, _mirror(dums, plane)])
+            out.append(dums)
+        if self.mirror_x is not None:
+            return out
+        images = np.concatenate([_mirror(d, plane) for d in out])
+        owner = np.concatenate([np.full(len(pts), k) for k, (pts, _) in enumerate(geo)])
+        _, near = cKDTree(np.concatenate([pts for pts, _ in geo])).query(images)
+        return [np.concatenate([out[k], images[owner[near] == k]]) for k in range(len(geo))]
 
     # ---- FluidSolver ----
     def stable_dt(self) -> float:
@@ -302,13 +403,15 @@ class MPSFluid:
         if o.viscosity > 0.0:
             nl0 = self._search(P.x, P.y, na)
             lap_u = laplacian(nl0.start, nl0.nbr, nl0.r, P.u, self.re_lap, self.n0_lap,
-                              self.lam_lap, nf)
+                              self.lam_lap, nf, self._sign(nl0))
             lap_v = laplacian(nl0.start, nl0.nbr, nl0.r, P.v, self.re_lap, self.n0_lap,
                               self.lam_lap, nf)
             del nl0
         else:
             lap_u = lap_v = np.zeros(nf)
         _predict(P.x, P.y, P.u, P.v, lap_u, lap_v, o.viscosity, o.gravity, dt, nf)
+        if self.mirror_x is not None:
+            _reflect(P.x, P.u, nf, self.mirror_x)
         # 2. walls at the end of the step
         self._apply_motion(motion)
         t1 = clock()
@@ -317,13 +420,14 @@ class MPSFluid:
         # 3. neighbours on r*
         nl = self._search(P.x, P.y, na)
         st, nb, dx, dy, r = nl.start, nl.nbr, nl.dx, nl.dy, nl.r
+        sg = self._sign(nl)
         t2 = clock()
         tm["neighbors"] += t2 - t1
 
         # 4. PPE
         n = number_density(st, nb, r, self.re_grad, na)
         n_lap = number_density(st, nb, r, self.re_lap, na)
-        div = divergence(st, nb, dx, dy, r, P.u, P.v, self.re_grad, self.n0_grad, na)
+        div = divergence(st, nb, dx, dy, r, P.u, P.v, self.re_grad, self.n0_grad, na, sg)
         surface = free_surface_flags(st, nb, dx, dy, r, n, self.n0_grad, o.surface_beta,
                                      self.re_grad, l0, nf, na)
         t3 = clock()
@@ -373,7 +477,7 @@ class MPSFluid:
         if o.gradient == "stabilised":
             gx, gy = gradient(st, nb, dx, dy, r, P.p, pmin, self.re_grad, self.n0_grad, nf)
         else:
-            gx, gy = self._corrected_gradient(st, nb, dx, dy, r, n, surface, dirichlet, pmin)
+            gx, gy = self._corrected_gradient(st, nb, dx, dy, r, n, surface, dirichlet, pmin, sg)
         _correct(P.x, P.y, P.u, P.v, gx, gy, dt, o.density, nf)
         t6 = clock()
         tm["correct"] += t6 - t5
@@ -382,16 +486,19 @@ class MPSFluid:
         n_coll = 0
         if o.collision_distance > 0.0:
             n_coll = collisions(st, nb, P.x, P.y, P.u, P.v, nf, o.collision_distance * l0,
-                                o.collision_restitution, dt)
+                                o.collision_restitution, dt, sg, self._mx())
         max_shift = 0.0
         umax = _max_speed(P.u, P.v, nf)
         if o.shifting_mode == "lind" and nf:
             amp = o.shifting_coefficient * l0 * umax * dt
             max_shift = shift_particles(st, nb, P.x, P.y, surface, nf, self.re_grad, self.n0_grad,
-                                        amp, 0.1 * l0)
+                                        amp, 0.1 * l0, sg, self._mx())
         t7 = clock()
         tm["shifting"] += t7 - t6
-        leaked = wall_penetration(st, nb, P.x, P.y, P.u, P.v, P.nx, P.ny, P.parent, nf, na, l0)
+        if self.mirror_x is not None:
+            _reflect(P.x, P.u, nf, self.mirror_x)
+        leaked = wall_penetration(st, nb, P.x, P.y, P.u, P.v, P.nx, P.ny, P.parent, nf, na, l0,
+                                  sg)
         bad = _first_bad(P.x, P.y, P.u, P.v, P.p, na, o.max_speed)
         if bad >= 0:
             val = np.hypot(P.u[bad], P.v[bad])
@@ -413,7 +520,15 @@ class MPSFluid:
         tm["rest"] += clock() - t7
         return self.loads()
 
-    def _corrected_gradient(self, st, nb, dx, dy, r, n, surface, dirichlet, pmin):
+    def _sign(self, nl):
+        """The neighbour list's image signs, or None without a symmetry plane (the kernels'
+        plain path)."""
+        return None if self.mirror_x is None else nl.sign
+
+    def _mx(self) -> float:
+        return 0.0 if self.mirror_x is None else self.mirror_x
+
+    def _corrected_gradient(self, st, nb, dx, dy, r, n, surface, dirichlet, pmin, sg=None):
         """The `gradient="corrected"` pressure gradient (docs/stability.md):
 
         - C_i sum_j (p_j - p_i) r_ij w / r^2 with the kernel-gradient correction matrix C_i
@@ -444,7 +559,7 @@ class MPSFluid:
                 qx, qy = wall_normal_repulsion(st, nb, dx, dy, r,
                                          o.gradient_repulsion * (P.p[:nf] - pmin),
                                          P.nx, P.ny, P.parent, self.re_grad, self.n0_grad,
-                                         nf, nf, na)
+                                         nf, nf, na, sg)
                 gx += qx
                 gy += qy
             elif o.gradient_repulsion > 0.0:

@@ -34,7 +34,8 @@ def follow_parents(x, y, u, v, ax, ay, parent, offset_x, offset_y, n_active):
 
 
 @njit(cache=True)
-def wall_penetration(start, nbr, x, y, u, v, nx, ny, parent, n_fluid, n_active, spacing):
+def wall_penetration(start, nbr, x, y, u, v, nx, ny, parent, n_fluid, n_active, spacing,
+                     sign=None):
     """Fluid particles behind a wall: put back in front of it, with no normal velocity into it.
 
     For each fluid particle the nearest wall or dummy particle within the neighbour list is
@@ -42,6 +43,8 @@ def wall_penetration(start, nbr, x, y, u, v, nx, ny, parent, n_fluid, n_active, 
     closer than l0 with (r_i - r_w).n_w < 0, the particle has passed through the wall. (Farther
     ones are beside an open wall end, not through it.) It is moved to (r_i - r_w).n_w = l0/2 (the wall face) and its normal
     velocity relative to the wall is removed if it points into the wall. Returns the count.
+    Image neighbours (sign = -1, symmetry plane) are skipped: the image walls lie beyond the
+    plane, and a particle that crosses it is reflected back (MPSFluid._reflect).
     """
     count = 0
     for i in range(n_fluid):
@@ -49,6 +52,8 @@ def wall_penetration(start, nbr, x, y, u, v, nx, ny, parent, n_fluid, n_active, 
         best_d2 = 1e300
         for k in range(start[i], start[i + 1]):
             j = nbr[k]
+            if sign is not None and sign[k] < 0.0:
+                continue
             if j >= n_fluid:
                 ddx = x[j] - x[i]
                 ddy = y[j] - y[i]
@@ -77,17 +82,25 @@ def wall_penetration(start, nbr, x, y, u, v, nx, ny, parent, n_fluid, n_active, 
 
 
 @njit(cache=True)
-def collisions(start, nbr, x, y, u, v, n_fluid, distance, restitution, dt):
+def collisions(start, nbr, x, y, u, v, n_fluid, distance, restitution, dt, sign=None,
+               mirror_x=0.0):
     """Collision model (Koshizuka's MPS practice): a fluid particle closer than `distance` to
     another particle and approaching it loses (1 + e)/2 of the approaching normal velocity
     (fluid-fluid pairs share it; against a wall or dummy it takes all of it), and its position
-    moves by dt times that change. Returns the number of collisions."""
+    moves by dt times that change. Returns the number of collisions.
+
+    An image neighbour (sign = -1, symmetry plane at mirror_x) sits at (2 mirror_x - x_j, y_j)
+    with velocity (-u_j, v_j); only row i takes its share (the mirrored pair, seen from j's row,
+    gives j its share)."""
     count = 0
     d2max = distance * distance
     for i in range(n_fluid):
         for k in range(start[i], start[i + 1]):
             j = nbr[k]
-            ddx = x[j] - x[i]
+            image = sign is not None and sign[k] < 0.0
+            xj = 2.0 * mirror_x - x[j] if image else x[j]
+            uj = -u[j] if image else u[j]
+            ddx = xj - x[i]
             ddy = y[j] - y[i]
             d2 = ddx * ddx + ddy * ddy
             if d2 >= d2max or d2 == 0.0:
@@ -95,11 +108,17 @@ def collisions(start, nbr, x, y, u, v, n_fluid, distance, restitution, dt):
             d = np.sqrt(d2)
             ex = ddx / d
             ey = ddy / d
-            vn = (u[i] - u[j]) * ex + (v[i] - v[j]) * ey
+            vn = (u[i] - uj) * ex + (v[i] - v[j]) * ey
             if vn <= 0.0:
                 continue
             count += 1
-            if j < n_fluid:
+            if j < n_fluid and image:
+                m = 0.5 * (1.0 + restitution) * vn
+                u[i] -= m * ex
+                v[i] -= m * ey
+                x[i] -= dt * m * ex
+                y[i] -= dt * m * ey
+            elif j < n_fluid:
                 m = 0.5 * (1.0 + restitution) * vn
                 u[i] -= m * ex
                 v[i] -= m * ey

@@ -66,3 +66,60 @@ def test_half_tank_clips_water_and_probes():
                                           [("a", 0.2, 0.0, 0.02), ("b", 1.0, 0.0, 0.02)], X_C)
     assert (x0, width) == (X_C, 0.75)
     assert blocks == [(X_C, 0.0, 0.75, 0.623)] and [p[0] for p in probes] == ["b"]
+
+
+def _wall_and_dummy_sets(fluid):
+    P = fluid.particles
+    walls = np.column_stack([P.x[P.n_fluid:P.n_active], P.y[P.n_fluid:P.n_active]])
+    dummies = np.column_stack([P.x[P.n_active:], P.y[P.n_active:]])
+    return walls, dummies
+
+
+def _same_points(a, b):
+    from scipy.spatial import cKDTree
+    return len(a) == len(b) and cKDTree(b).query(a)[0].max() < 1e-9
+
+
+@pytest.fixture(scope="module")
+def trimaran_scenes():
+    from cosim.config import load_case
+    from cosim.scene import build_scene
+
+    base = ["fluid.spacing=0.015", "case.end_time=0.02", "output.snapshot_interval=0.0"]
+    return (build_scene(load_case("trimaran_rigid", base)),
+            build_scene(load_case("trimaran_rigid", base + ["fluid.symmetry=true"])))
+
+
+def test_symmetric_body_gets_symmetric_dummies(trimaran_scenes):
+    full, _ = trimaran_scenes
+    for pts in _wall_and_dummy_sets(full.fluid):
+        mirrored = pts.copy()
+        mirrored[:, 0] = 2 * X_C - mirrored[:, 0]
+        assert _same_points(pts, mirrored)
+
+
+def test_half_domain_has_exactly_the_full_domain_walls_on_its_side(trimaran_scenes):
+    full, half = trimaran_scenes
+    assert half.fluid.mirror_x == X_C
+    for a, b in zip(_wall_and_dummy_sets(full.fluid), _wall_and_dummy_sets(half.fluid)):
+        assert _same_points(a[a[:, 0] > X_C], b)   # no wall on the plane, none beyond it
+    P, H = full.fluid.particles, half.fluid.particles
+    assert 2 * H.n_fluid == P.n_fluid
+
+
+def test_half_domain_drop_equals_the_full_drop(trimaran_scenes):
+    """Keel entry, coupled rigid body: the half domain's heave acceleration is the full one's to
+    the solvers' tolerances (the wall-on-the-centreline half of before was 5.6 % off at the
+    peak at l0 = 0.01 m, docs/half_domain.md)."""
+    full, half = trimaran_scenes
+    acc = []
+    for scene in (full, half):
+        rows = []
+        while scene.time < 0.02 - 1e-12:
+            rows.append(scene.step(0.02)["body/acceleration"])
+        acc.append(np.array(rows, float).ravel())
+    a_full, a_half = acc
+    peak = np.abs(a_full).max()
+    assert peak > 30.0                         # the keel has entered (g would be 9.81)
+    assert len(a_full) == len(a_half)
+    assert np.abs(a_full - a_half).max() < 1e-5 * peak
