@@ -46,14 +46,24 @@ def main() -> None:
     peak_f = float(a_full[after][np.argmax(np.abs(a_full[after]))])
     peak_h = float(a_half[after][np.argmax(np.abs(a_half[after]))])
     rms = float(np.sqrt(np.mean((a_half[after] - a_full[after]) ** 2)))
+    diff = np.abs(a_half - a_full)
+    drift = t[diff > 0.01 * abs(peak_f)]
+    t_drift = float(drift[0]) if len(drift) else float("nan")
+    early = t < min(0.05, t[-1])
+    early_max = float(diff[early].max())
     cmd = (f"python benchmarks/half_domain.py --spacing {args.spacing} "
            f"--end-time {args.end_time}")
     lines = ["# Symmetric half domain (`fluid.symmetry = true`)", "",
              f"Made by `{cmd}` on {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} "
              f"UTC, {os.cpu_count()} shared cores (wall times indicative).", "",
-             "The half x >= x_c of the trimaran rigid case with a wall on the centreline "
-             "(cosim/symmetry.py): the inviscid MPS wall imposes only the normal condition, so it "
-             "is a mirror; the structure sees the whole body through mirrored loads.", "",
+             "The half x >= x_c of the trimaran rigid case with a symmetry plane on the centreline "
+             "(cosim/symmetry.py, fluid_mps MPSFluid.mirror_x): every kernel sees each particle's "
+             "mirror image, there is no wall on the plane, and the body's dummies are made "
+             "mirror-symmetric in both scenes; the structure sees the whole body through mirrored "
+             "loads. The two runs agree to the solvers' tolerances at first; MPS amplifies "
+             "differences (the pressure solve stops at a relative residual of 1e-8, so the half's "
+             "round-off is not the full's), and the histories drift apart later: the table gives "
+             "when.", "",
              "| domain | particles | fluid | steps | wall (s) | peak acceleration after contact "
              "(m/s^2) | mean coupling iterations |", "|---|---|---|---|---|---|---|"]
     for name, (s, r) in runs.items():
@@ -66,7 +76,9 @@ def main() -> None:
               f"after contact: half {peak_h:.4g} against full {peak_f:.4g} m/s^2 "
               f"({100 * (peak_h - peak_f) / abs(peak_f):+.1f} %). RMS difference of the "
               f"acceleration histories after contact: {rms:.3g} m/s^2 "
-              f"({100 * rms / abs(peak_f):.1f} % of the full peak).", ""]
+              f"({100 * rms / abs(peak_f):.1f} % of the full peak). Largest difference before "
+              f"t = 0.05 s: {early_max:.3g} m/s^2; the difference first exceeds 1 % of the peak at "
+              f"t = {t_drift:.4f} s.", ""]
     Path(args.output).write_text("\n".join(lines))
     print("\n".join(lines[-2:]))
 
