@@ -153,7 +153,7 @@ def wet_time(r: dict, sensor: str, threshold: float = 100.0) -> float:
 
 
 def case_row(name: str) -> dict:
-    from cosim.metrics import arch_load_table
+    from cosim.metrics import arch_load_table, arch_touch_time
 
     r, s = load(name)
     t = r["time"]
@@ -174,6 +174,8 @@ def case_row(name: str) -> dict:
         tab = arch_load_table(t, r["arch/force"])
         row.update({f"arch_{k}": v for k, v in tab.items()})
         row["peak_arch_force"] = float(r["arch/force"].max())
+        if "arch/clearance" in r:
+            row["t_touch"] = arch_touch_time(t, r["arch/clearance"])
         tc = tab["t_contact"]
         if math.isfinite(tc):
             row["v_contact"] = float(np.interp(tc, t, r["body/velocity"]))
@@ -277,14 +279,16 @@ def report() -> str:
     L.append("### Runs (l0 = 0.01 m unless named)")
     L.append("")
     L.append("| run | status | particles (fluid) | steps | wall (s) | coupling it./step | "
-             "peak acc. (m/s^2) at t (s) | min heave (m) | arch contact t (s) | p5 wet t (s) | "
-             "body velocity, heave at contact | sources |")
-    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
+             "peak acc. (m/s^2) at t (s) | min heave (m) | water touches arch t (s) | "
+             "arch force onset t (s) | p5 wet t (s) | body velocity, heave at force onset | "
+             "sources |")
+    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for n, r in rows.items():
         L.append(f"| {n} | {r['status']} | {r['n_particles']} ({r['n_fluid']}) | {r['steps']} | "
                  f"{r['wall_time_s']:.1f} | {fmt(r['mean_coupling_iterations'], '.2f')} | "
                  f"{r['peak_acceleration']:.1f} at {r['t_peak_acceleration']:.4f} | "
-                 f"{r['min_heave']:.4f} | {fmt(r.get('arch_t_contact'), '.4f')} | "
+                 f"{r['min_heave']:.4f} | {fmt(r.get('t_touch'), '.4f')} | "
+                 f"{fmt(r.get('arch_t_contact'), '.4f')} | "
                  f"{fmt(r['t_p5'], '.4f')} | {fmt(r.get('v_contact'), '.3f')} m/s, "
                  f"{fmt(r.get('heave_contact'), '.4f')} m | {r['source']} |")
     hashes = sorted({r["source"] for r in rows.values()})
@@ -297,9 +301,13 @@ def report() -> str:
         L.append("")
         L.append(f"- **{n}** stopped: `{msg}`")
     L.append("")
-    L.append("Paper: 10,856 particles, 9,536 fluid (section 4.1). Arch contact: first step with "
-             "|arch force| > 10 N/m (cosim.metrics.arch_contact_time); p5 wet: first step with "
-             "the arch mid-span sensor above 100 Pa. Paper: about 0.08 s.")
+    L.append("Paper: 10,856 particles, 9,536 fluid (section 4.1). Water touches the arch: first "
+             "step with `arch/clearance` <= 0, a fluid particle one spacing from an arch wall "
+             "particle (cosim.metrics.arch_touch_time). Arch force onset: first step with "
+             "|arch force| > 10 N/m (cosim.metrics.arch_contact_time), about one spacing of gap "
+             "earlier: a wall row's pressure is solved once fluid is inside its Laplacian "
+             "radius (3.1 l0). p5 wet: first step with the arch mid-span sensor above 100 Pa. "
+             "Paper: about 0.08 s.")
     L.append("")
     L.append("### Table 2: mean arch load (both arches)")
     L.append("")
@@ -369,8 +377,9 @@ def report() -> str:
     L.append("### Free-surface condition (rigid arches)")
     L.append("")
     L.append("| condition | status | peak acc. (m/s^2) at t (s) | min acc. t > 0 (m/s^2) at t (s) | "
-             "arch contact t (s) | first peak mean (N/m) | steps | wall (s) |")
-    L.append("|---|---|---|---|---|---|---|---|")
+             "arch force onset t (s) | water touches arch t (s) | first peak mean (N/m) | steps | "
+             "wall (s) |")
+    L.append("|---|---|---|---|---|---|---|---|---|")
     for n, label in (("rigid", "conceptual"), ("rigid_zp", "zero_pressure"),
                      ("rigid_zp_accept", "zero_pressure, on_max_iterations = accept")):
         if n in rows:
@@ -378,7 +387,7 @@ def report() -> str:
             L.append(f"| {label} | {r['status']} (to t = {r['end_time']:.4f} s) | "
                      f"{r['peak_acceleration']:.1f} at {r['t_peak_acceleration']:.4f} | "
                      f"{r['min_acceleration']:.1f} at {r['t_min_acceleration']:.4f} | "
-                     f"{fmt(r.get('arch_t_contact'), '.4f')} | "
+                     f"{fmt(r.get('arch_t_contact'), '.4f')} | {fmt(r.get('t_touch'), '.4f')} | "
                      f"{fmt(r.get('arch_first_peak_mean'), '.1f')} | {r['steps']} | "
                      f"{r['wall_time_s']:.1f} |")
     if "rigid" in rows and "rigid_zp" in rows:
@@ -387,8 +396,9 @@ def report() -> str:
     L.append("### Resolution (rigid arches)")
     L.append("")
     L.append("| l0 (m) | status | particles (fluid) | steps | wall (s) | peak acc. (m/s^2) at t (s) "
-             "| peak arch force (N/m) at t (s) | arch first-peak mean (N/m) | arch contact t (s) |")
-    L.append("|---|---|---|---|---|---|---|---|---|")
+             "| peak arch force (N/m) at t (s) | arch first-peak mean (N/m) | arch force onset t (s) "
+             "| water touches arch t (s) |")
+    L.append("|---|---|---|---|---|---|---|---|---|---|")
     levels = []
     for n, h in RESOLUTION:
         if n in rows:
@@ -399,7 +409,7 @@ def report() -> str:
                      f"{r['steps']} | {r['wall_time_s']:.1f} | {r['peak_acceleration']:.1f} at "
                      f"{r['t_peak_acceleration']:.4f} | {fmt(r.get('peak_arch_force'), '.0f')} at "
                      f"{fmt(r.get('arch_t_peak'), '.4f')} | {fmt(r.get('arch_first_peak_mean'), '.1f')}"
-                     f" | {fmt(r.get('arch_t_contact'), '.4f')} |")
+                     f" | {fmt(r.get('arch_t_contact'), '.4f')} | {fmt(r.get('t_touch'), '.4f')} |")
     ok = [(h, r) for h, r in levels if r["status"] == "completed"]
     if len(ok) >= 3:
         from cosim.references import richardson

@@ -138,6 +138,17 @@ def arch_contact_time(time, arch_force, threshold: float = ARCH_CONTACT_THRESHOL
     return float(t[hit[0]]) if len(hit) else math.nan
 
 
+def arch_touch_time(time, clearance) -> float:
+    """Time of the first step at which the water touches the arches: the clearance (the
+    smallest fluid-to-arch-wall-particle distance less l0, `arch/clearance`) is <= 0; nan if
+    never. The arch force starts earlier (arch_contact_time), since the pressure reaches a wall
+    row once fluid enters its Laplacian radius."""
+    t = np.asarray(time, dtype=float)
+    c = np.asarray(clearance, dtype=float)
+    hit = np.flatnonzero(c <= 0.0)
+    return float(t[hit[0]]) if len(hit) else math.nan
+
+
 def first_positive_lobe(time, arch_force, t_contact: float,
                         threshold: float = ARCH_CONTACT_THRESHOLD) -> tuple[int, int]:
     """Index range [i0, i1] of the first positive load peak from t_contact on: the first run of

@@ -29,6 +29,7 @@ UNITS: dict[str, str] = {
     "body/acceleration": "m/s^2",
     "body/force": "N/m",
     "arch/force": "N/m",
+    "arch/clearance": "m",
     "arch/deflection": "m",
     "arch/stress": "Pa",
     # Modes are orthonormal in mass (integral rho_l phi^2 ds = 1), so eta = sum phi_i q_i makes

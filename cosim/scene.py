@@ -61,7 +61,8 @@ def describe_scene(cfg: CaseConfig) -> dict[str, Any]:
             info["dofs"] = 1 + (n_modes if s.model == "modal" else 2 * (s.n_elements - 1))
             if s.model == "fe":
                 info["elements"] = s.n_elements
-            outputs += ["arch/force", "arch/deflection", "arch/stress", "arch/modal"]
+            outputs += ["arch/force", "arch/clearance", "arch/deflection", "arch/stress",
+                        "arch/modal"]
         else:
             info["dofs"] = 1
             if cfg.body is not None:  # rigid arches: arch/force from the fluid's loads on them
@@ -69,7 +70,7 @@ def describe_scene(cfg: CaseConfig) -> dict[str, Any]:
 
                 try:
                     if load_section(cfg.body.section).arch_parts():
-                        outputs.append("arch/force")
+                        outputs += ["arch/force", "arch/clearance"]
                 except ValueError:
                     pass  # check_geometry reports a bad section
         scene["structure"] = info
@@ -228,6 +229,8 @@ class Scene:
                 loads = self.full_loads(self.fluid.loads())  # the committed step's loads
                 if all(n in loads.forces for n in self.arch_names):
                     row["arch/force"] = float(loads.total_force(list(self.arch_names))[1])
+            if self.arch_names and hasattr(self.fluid, "clearance"):
+                row["arch/clearance"] = self.fluid.clearance(self.arch_names)
         return row
 
     def annotate(self, writer) -> None:

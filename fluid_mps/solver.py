@@ -625,6 +625,22 @@ class MPSFluid:
         nf = P.n_fluid
         return int(np.sum((P.x[:nf] < x0 - h) | (P.x[:nf] > x0 + w + h) | (P.y[:nf] < -h)))
 
+    def clearance(self, names) -> float:
+        """Gap between the water and the walls of the named groups, m: the smallest distance
+        from a fluid particle to one of their wall particles, less l0 (particles touching across
+        a wall sit one spacing apart, so <= 0 is contact); inf when no fluid is within 10 l0.
+        The pressure reaches a wall before that (a wall row is solved once fluid is within the
+        Laplacian radius, 3.1 l0), so the wall feels the water about one spacing early."""
+        walls = [self.groups[n].walls for n in names if n in self.groups]
+        if not walls:
+            return float("inf")
+        P = self.particles
+        w = np.concatenate(walls)
+        l0 = self.options.spacing
+        d, _ = cKDTree(np.column_stack([P.x[w], P.y[w]])).query(
+            np.column_stack([P.x[:P.n_fluid], P.y[:P.n_fluid]]), distance_upper_bound=10 * l0)
+        return float(d.min() - l0) if len(d) and np.isfinite(d.min()) else float("inf")
+
     def probe(self) -> dict:
         P = self.particles
         s = self.stats

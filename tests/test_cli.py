@@ -31,8 +31,9 @@ def test_check_json_rigid_builds_no_arch(capsys):
     assert code == 0
     assert scene["structure"]["dofs"] == 1
     assert "arch" not in scene["structure"]
-    # the rigid arches' load is measured (Table 2 has a rigid column), nothing else of an arch
-    assert [o for o in scene["outputs"] if o.startswith("arch/")] == ["arch/force"]
+    # the rigid arches' load and water gap are measured (Table 2 has a rigid column), nothing
+    # else of an arch
+    assert [o for o in scene["outputs"] if o.startswith("arch/")] == ["arch/force", "arch/clearance"]
 
 
 def test_modes_json_contract(capsys):

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from cosim.config import load_case
-from cosim.metrics import arch_contact_time, arch_load_table, first_positive_lobe
+from cosim.metrics import arch_contact_time, arch_load_table, arch_touch_time, first_positive_lobe
 
 # ------------------------------------------------------------------------- Table-2 metrics
 
@@ -160,18 +160,27 @@ def test_arch_contact_at_l0_0p01():
     from cosim.runner import run_case
 
     with tempfile.TemporaryDirectory() as d:
+        # the half domain: the full one's result to the solvers' tolerances (test_symmetry.py)
         summary = run_case(load_case("trimaran_rigid", ["case.end_time=0.095",
-                                                         "output.snapshot_interval=0.0"]),
+                                                         "output.snapshot_interval=0.0",
+                                                         "fluid.symmetry=true"]),
                            out=d, force=True, quiet=True)
         r = read_results(f"{d}/results.h5")
     assert summary["status"] == "completed"
-    assert summary["n_fluid"] == pytest.approx(9536, rel=0.03)  # paper: 9,536 fluid particles
+    assert 2 * summary["n_fluid"] == pytest.approx(9536, rel=0.03)  # paper: 9,536 fluid particles
     t_c = arch_contact_time(r["time"], r["arch/force"])
-    # first |arch force| > 10 N/m: 0.0696 s at l0 = 0.01 m (all four arches 0.0691-0.0696 s);
-    # the contact comes earlier as l0 is refined (0.0526 s at 0.0075, 0.0433 s at 0.005: the
-    # chine jets reach the arches sooner) and the paper has about 0.08 s: the band is that span
-    assert 0.0433 <= t_c <= 0.08
-    # the first arch-load lobe is over by 0.095 s (measured: 0.0694-0.0914 s, mean 102.9 N/m)
+    t_touch = arch_touch_time(r["time"], r["arch/clearance"])
+    # the issue's criterion and the paper's "about 0.08 s": the water touches the arches (a fluid
+    # particle one spacing from an arch wall particle) 0.07-0.09 s after keel contact;
+    # measured 0.0746 s at l0 = 0.01 m (symmetric dummies, 2026-12-15)
+    assert 0.07 <= t_touch <= 0.09
+    # the arch force starts about one spacing of gap earlier (first |force| > 10 N/m: 0.0661 s,
+    # the nearest fluid particle then 1.95 l0 from the arch wall particles): the pressure of a
+    # wall row is solved once fluid is inside its Laplacian radius (3.1 l0)
+    assert t_c < t_touch
+    gap = r["arch/clearance"][np.searchsorted(r["time"], t_c)]
+    assert 0.0 < gap < 2.1 * 0.01
+    # the first arch-load lobe is over by 0.095 s (measured: 0.0660-0.0781 s, mean 155.8 N/m)
     tab = arch_load_table(r["time"], r["arch/force"])
     assert tab["lobe_end"] < 0.095 and tab["first_peak_mean"] > 0
 
