@@ -80,6 +80,10 @@ class FluidSection:
                                        "along the wall normal only")
     gradient_radius: float = spec(2.1, ge=1.5, le=6.0, doc="number density, gradient and "
                                   "divergence radius, in spacings")
+    pair_repulsion: float = spec(0.0, unit="Pa", ge=0.0, doc="short-range pair repulsion inside "
+                                 "one spacing, zero at l0 (docs/stability.md; 0: off)")
+    surface_head: float = spec(0.0, ge=0.0, le=2.0, doc="zero_pressure: surface particles' "
+                               "pressure rho g h l0, h in spacings (0: p = 0)")
     max_leaked: int = spec(-1, ge=-1, doc="stop the run (exit 3) when more fluid particles than "
                            "this have leaked through walls or out of the tank (-1: only report)")
 

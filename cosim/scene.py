@@ -384,7 +384,8 @@ def _fluid_options(cfg: CaseConfig):
                       n_dummy_layers=f.n_dummy_layers, cg_tolerance=f.cg_tolerance,
                       gradient=f.gradient, gradient_repulsion=f.gradient_repulsion,
                       repulsion_wall_normal=f.repulsion_wall_normal,
-                      gradient_radius=f.gradient_radius)
+                      gradient_radius=f.gradient_radius, pair_repulsion=f.pair_repulsion,
+                      surface_head=f.surface_head)
 
 
 def _wrap_value_error(key: str, fn, *args, **kwargs):

@@ -46,6 +46,13 @@ class MPSOptions:
                       (0.3 measured best with "conceptual", 0 with "zero_pressure")
     repulsion_wall_normal: keep only the wall-normal part of the wall and dummy neighbours in
                       that repulsion (its tangential part slides the first column along walls)
+    pair_repulsion:   P_s, Pa: adds P_s d/n0 sum_{r_ij < l0} (l0/r_ij - 1) r_ij/r_ij^2 to every
+                      fluid row's pressure gradient (a short-range pair repulsion, zero at and
+                      beyond the spacing l0; 0 = off, the default)
+    surface_head:     "zero_pressure": the surface particles' Dirichlet pressure as a hydrostatic
+                      head in spacings, p = rho g surface_head l0 (0 = the original p = 0, the
+                      default; 0.5 puts the zero-pressure level half a spacing above the
+                      surface particles, at the edge of their cells, as "conceptual" does)
     """
 
     spacing: float
@@ -72,6 +79,8 @@ class MPSOptions:
     gradient: str = "stabilised"
     gradient_repulsion: float = 0.0
     repulsion_wall_normal: bool = False
+    pair_repulsion: float = 0.0
+    surface_head: float = 0.0
 
     def __post_init__(self) -> None:
         def positive(name: str) -> None:
@@ -95,6 +104,13 @@ class MPSOptions:
                 and 0.0 <= self.gradient_repulsion <= 1.0):
             raise ValueError("MPSOptions.gradient_repulsion must be in [0, 1], "
                              f"got {self.gradient_repulsion!r}")
+        if not (isinstance(self.pair_repulsion, (int, float)) and math.isfinite(self.pair_repulsion)
+                and self.pair_repulsion >= 0.0):
+            raise ValueError("MPSOptions.pair_repulsion must be a finite number >= 0 (Pa), "
+                             f"got {self.pair_repulsion!r}")
+        if not (isinstance(self.surface_head, (int, float)) and 0.0 <= self.surface_head <= 2.0):
+            raise ValueError("MPSOptions.surface_head must be in [0, 2] (spacings), "
+                             f"got {self.surface_head!r}")
         if self.cfl > 1.0:
             raise ValueError(f"MPSOptions.cfl must be <= 1, got {self.cfl!r}")
         if self.dt_min >= self.dt_max:

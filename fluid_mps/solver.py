@@ -44,6 +44,7 @@ from .pressure import (
     assemble_ppe,
     conceptual_deficit,
     density_floor,
+    dirichlet_values,
     free_surface_flags,
     pcg_jacobi,
     pcg_ssor,
@@ -451,6 +452,11 @@ class MPSFluid:
         tm["assembly"] += t4 - t3
         p = P.p[:na].copy()
         p[dirichlet] = 0.0
+        if o.free_surface == "zero_pressure" and o.surface_head > 0.0:
+            # the surface (and wet low-density wall) rows hold rho g h l0; dry walls stay at 0
+            p_d = np.where(dirichlet & ~isolated, o.density * o.gravity * o.surface_head * l0, 0.0)
+            dirichlet_values(st, nb, r, self.re_lap, na, dirichlet, p_d, b)
+            p[dirichlet] = p_d[dirichlet]
         if o.cg_preconditioner == "ssor":
             iters, resid = pcg_ssor(indptr, indices, data, b, p, o.cg_tolerance,
                                     o.cg_max_iterations, o.ssor_omega)
@@ -478,6 +484,14 @@ class MPSFluid:
             gx, gy = gradient(st, nb, dx, dy, r, P.p, pmin, self.re_grad, self.n0_grad, nf)
         else:
             gx, gy = self._corrected_gradient(st, nb, dx, dy, r, n, surface, dirichlet, pmin, sg)
+        if o.pair_repulsion > 0.0:
+            # short-range pair repulsion: P_s d/n0 sum_{r_ij < l0} (l0/r - 1) r_ij / r^2, zero at
+            # and beyond the lattice spacing (no pre-stress, hydrostatics unchanged)
+            zero = np.zeros(P.n)      # phi of every neighbour kind (dummies included)
+            ref = np.full(nf, -o.pair_repulsion)
+            ex, ey = gradient(st, nb, dx, dy, r, zero, ref, l0, self.n0_grad, nf)
+            gx += ex
+            gy += ey
         _correct(P.x, P.y, P.u, P.v, gx, gy, dt, o.density, nf)
         t6 = clock()
         tm["correct"] += t6 - t5

@@ -1,10 +1,12 @@
 """Still water stays still (issue 4): the corrected gradient, short still-water runs (default),
-and the issue's acceptance runs (`python -m pytest -m slow tests/test_still_water.py`).
+the H/25 acceptance run of `zero_pressure` (default) and the issue's other acceptance runs
+(`python -m pytest -m slow tests/test_still_water.py`).
 
 The acceptance runs are the issue's targets (tank 1.0 m, H = 0.5 m, from rest, to 3 s; bottom
 probe within 1 % of rho g (H + delta - y_probe), std < 3 % of rho g H, u_max < 0.05 m/s, surface
-flat within l0, no particle through a wall). They are NOT met yet (docs/stability.md has the
-measured figures), so they are marked xfail (non-strict): an xpass means the method got there.
+flat within l0, no particle through a wall). `zero_pressure` with the still-water set (corrected
+gradient, pair repulsion, surface head; docs/stability.md) meets them; `conceptual` does not yet
+(its runs are xfail, non-strict: an xpass means the method got there).
 """
 
 import sys
@@ -68,6 +70,62 @@ def test_gradient_options_are_validated(field, value):
         MPSOptions(spacing=L0, **{field: value})
 
 
+@pytest.mark.parametrize("field, value", [("pair_repulsion", -1.0), ("pair_repulsion", np.inf),
+                                          ("surface_head", -0.1), ("surface_head", 2.5)])
+def test_still_water_options_are_validated(field, value):
+    with pytest.raises(ValueError, match=field):
+        MPSOptions(spacing=L0, **{field: value})
+
+
+def test_surface_head_shifts_the_whole_field_by_rho_g_h_l0():
+    """The PPE is linear and its walls are zero-gradient: a constant Dirichlet value c on the
+    surface rows adds exactly c everywhere (first step from rest, same predictor state)."""
+    fields = {}
+    for head in (0.0, 0.5):
+        o = MPSOptions(spacing=0.02, free_surface="zero_pressure", surface_head=head,
+                       shifting=False, cg_tolerance=1e-12)
+        f = build_tank_scene(o, 0.4, 0.3, [(0.0, 0.0, 0.4, 0.2)])
+        f.advance(1e-4, None)
+        fields[head] = f
+    P0, P1 = fields[0.0].particles, fields[0.5].particles
+    na = P0.n_active
+    c = RHO * G * 0.5 * 0.02
+    wet = P0.p[:na] != 0.0        # the dry wall rows above the water stay at 0 in both
+    assert wet.sum() > 200
+    np.testing.assert_allclose(P1.p[:na][wet] - P0.p[:na][wet], c, rtol=1e-6)
+    surface = fields[0.5]._surface[:P1.n_fluid]
+    assert surface.sum() >= 20
+    np.testing.assert_allclose(P1.p[:P1.n_fluid][surface], c, rtol=1e-12)
+
+
+def test_pair_repulsion_acts_only_inside_one_spacing():
+    """On the initial lattice no pair is closer than l0: the pair term changes nothing but the
+    fluid-floor pairs that the predictor's fall (g dt^2 = 1e-7 m) brings a hair inside l0. Two
+    particles pushed closer than l0 are driven apart."""
+    runs = {}
+    for ps in (0.0, 3000.0):
+        o = MPSOptions(spacing=0.02, free_surface="zero_pressure", gradient="corrected",
+                       pair_repulsion=ps, shifting=False)
+        f = build_tank_scene(o, 0.4, 0.3, [(0.0, 0.0, 0.4, 0.2)])
+        f.advance(1e-4, None)
+        runs[ps] = f
+    dv = np.abs(runs[0.0].particles.v - runs[3000.0].particles.v).max()
+    assert dv < 1e-4 * G * 1e-4              # against the step's g dt
+    for ps in (0.0, 3000.0):
+        o = MPSOptions(spacing=0.02, free_surface="zero_pressure", gradient="corrected",
+                       pair_repulsion=ps, shifting=False)
+        f = build_tank_scene(o, 0.4, 0.3, [(0.0, 0.0, 0.4, 0.2)])
+        P = f.particles
+        mid = int(np.argmin((P.x[:P.n_fluid] - 0.21) ** 2 + (P.y[:P.n_fluid] - 0.09) ** 2))
+        right = int(np.argmin((P.x[:P.n_fluid] - 0.23) ** 2 + (P.y[:P.n_fluid] - 0.09) ** 2))
+        P.x[right] -= 0.3 * 0.02             # now 0.7 l0 apart
+        f.advance(1e-4, None)
+        runs[ps] = (P.u[mid], P.u[right])
+    (u0m, u0r), (u1m, u1r) = runs[0.0], runs[3000.0]
+    assert u1m - u0m < 0 and u1r - u0r > 0   # pushed apart, symmetrically
+    assert (u1r - u0r) == pytest.approx(-(u1m - u0m), rel=0.2)
+
+
 def _still(mode, t_end, **opts):
     l0 = 0.02
     f = build_tank_scene(MPSOptions(spacing=l0, free_surface=mode, **opts), 0.4, 0.3,
@@ -86,7 +144,8 @@ def _still(mode, t_end, **opts):
     ("conceptual", {"gradient": "corrected", "gradient_repulsion": 0.3, "gradient_radius": 3.1,
                     "repulsion_wall_normal": True}),
     ("conceptual", {"gradient": "corrected", "gradient_repulsion": 0.3}),
-    # (zero_pressure with the corrected gradient reaches 0.062 m/s here: not recommended)
+    ("zero_pressure", {"gradient": "corrected", "pair_repulsion": 3000.0, "surface_head": 0.5}),
+    # (zero_pressure with the corrected gradient alone reaches 0.062 m/s here)
 ])
 def test_short_still_water_run_stays_still_and_inside(mode, opts):
     # H = 0.2 m, l0 = H/10, 0.25 s: the start-up transient only (the growth starts later,
@@ -99,16 +158,23 @@ def test_short_still_water_run_stays_still_and_inside(mode, opts):
     assert abs(p / (RHO * G * (0.2 + 0.01)) - 1) < 0.06
 
 
-# ---- the issue's acceptance runs (slow; not met yet) ----
+# ---- the issue's acceptance runs ----
 
-# the best settings measured so far for each condition (docs/stability.md)
+# the best settings measured for each condition (docs/stability.md)
 ACCEPT = {"conceptual": {"gradient": "corrected", "gradient_repulsion": 0.3, "gradient_radius": 3.1,
                          "repulsion_wall_normal": True},
-          "zero_pressure": {}}
+          "zero_pressure": {"gradient": "corrected", "pair_repulsion": 3000.0, "surface_head": 0.5}}
+# the documented offset delta of each condition (the p = 0 level above the top particles, less
+# the l0/2 from the cell edge): conceptual l0/2 (its conceptual particles), zero_pressure 0 (its
+# surface head of l0/2 puts p = 0 at the cell edge)
+DELTA = {"conceptual": 0.5, "zero_pressure": 0.0}
+OPEN = pytest.mark.xfail(reason="issue 4 open for conceptual: still water starts moving at "
+                                "~1 s (docs/stability.md)", strict=False)
 
 
-def _check(r):
+def _check(r, mode):
     assert r["error"] is None
+    assert r["delta_documented_l0"] == DELTA[mode]
     assert abs(r["bottom_mean_rel"]) < 0.01
     assert r["bottom_std_rel_rhogH"] < 0.03
     assert r["max_speed_peak"] < 0.05
@@ -116,17 +182,22 @@ def _check(r):
     assert r["leaked_through_walls"] == 0 and r["outside_tank"] == 0
 
 
+def test_zero_pressure_still_water_h25_3s():
+    """The issue's run at l0 = H/25 (measured: bottom -0.22 %, std 2.74 %, peak speed
+    0.034 m/s, surface spread 0.09 l0; ~20 s)."""
+    _check(measure("zero_pressure", 0.02, 1.0, 0.5, 3.0, 1.0, **ACCEPT["zero_pressure"]),
+           "zero_pressure")
+
+
 @pytest.mark.slow
-@pytest.mark.xfail(reason="issue 4 open: still water starts moving at ~0.3-0.6 s "
-                          "(docs/stability.md)", strict=False)
-@pytest.mark.parametrize("mode", ["conceptual", "zero_pressure"])
-@pytest.mark.parametrize("per_depth", [25, 50, 100])
+@pytest.mark.parametrize("mode, per_depth", [
+    pytest.param("conceptual", 25, marks=OPEN), pytest.param("conceptual", 50, marks=OPEN),
+    pytest.param("conceptual", 100, marks=OPEN), ("zero_pressure", 50), ("zero_pressure", 100)])
 def test_hydrostatic_tank_3s(mode, per_depth):
-    _check(measure(mode, 0.5 / per_depth, 1.0, 0.5, 3.0, 1.0, **ACCEPT[mode]))
+    _check(measure(mode, 0.5 / per_depth, 1.0, 0.5, 3.0, 1.0, **ACCEPT[mode]), mode)
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="issue 4 open (docs/stability.md)", strict=False)
-@pytest.mark.parametrize("mode", ["conceptual", "zero_pressure"])
+@pytest.mark.parametrize("mode", [pytest.param("conceptual", marks=OPEN), "zero_pressure"])
 def test_hydrostatic_tank_10s(mode):
-    _check(measure(mode, 0.01, 1.0, 0.5, 10.0, 1.0, **ACCEPT[mode]))
+    _check(measure(mode, 0.01, 1.0, 0.5, 10.0, 1.0, **ACCEPT[mode]), mode)
