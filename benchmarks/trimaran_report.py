@@ -212,21 +212,29 @@ def compare_bitwise(a: str, b: str) -> dict:
     return out
 
 
-def compare_models(modal: str, fe: str) -> dict:
-    """FE against modal: peak mid-span deflection and the heave-acceleration RMS difference."""
+IMPACT_WINDOW = 0.2  # s: the arches' wet period (the water leaves them at ~0.2 s)
+
+
+def compare_models(modal: str, fe: str, t_max: float = IMPACT_WINDOW) -> dict:
+    """FE against modal over 0 <= t <= t_max (the impact; capped at the shorter run): peak
+    mid-span deflection and the heave-acceleration RMS difference / the modal peak."""
     rm, _ = load(modal)
     rf, _ = load(fe)
     n = min(len(rm["time"]), len(rf["time"]))
     same_t = np.array_equal(rm["time"][:n], rf["time"][:n])
-    dm, df = np.abs(rm["arch/deflection"]).max(), np.abs(rf["arch/deflection"]).max()
-    tm = rm["time"]
-    am = rm["body/acceleration"]
+    t_end = min(t_max, rm["time"][-1], rf["time"][-1])
+    wm, wf = rm["time"] <= t_end, rf["time"] <= t_end
+    dm = np.abs(rm["arch/deflection"][wm]).max()
+    df = np.abs(rf["arch/deflection"][wf]).max()
+    tm = rm["time"][wm]
+    am = rm["body/acceleration"][wm]
     af = np.interp(tm, rf["time"], rf["body/acceleration"])
-    sel = tm <= min(rm["time"][-1], rf["time"][-1])
-    rms = float(np.sqrt(np.mean((af[sel] - am[sel]) ** 2)) / np.abs(am[sel]).max())
+    rms = float(np.sqrt(np.mean((af - am) ** 2)) / np.abs(am).max())
     return {"peak_deflection_modal": float(dm), "peak_deflection_fe": float(df),
             "deflection_rel": float(df / dm - 1), "acc_rms_rel": rms, "same_time_grid": same_t,
-            "peak_acc_modal": float(am.max()), "peak_acc_fe": float(rf["body/acceleration"].max())}
+            "peak_acc_modal": float(am.max()), "peak_acc_fe": float(rf["body/acceleration"][wf].max()),
+            "t_end": float(t_end), "fe_end": float(rf["time"][-1]),
+            "fe_peak_whole_run": float(np.abs(rf["arch/deflection"]).max())}
 
 
 def figures() -> list[str]:
@@ -363,16 +371,20 @@ def report() -> str:
     L.append("")
     L.append("### Modal (3 modes) against FE (40 Hermite elements)")
     L.append("")
+    L.append(f"Over the impact, 0 <= t <= {IMPACT_WINDOW:g} s (the arches' wet period), and the "
+             "FE run's own end and largest deflection over the whole run:")
+    L.append("")
     L.append("| arch | peak |eta| modal (mm) | FE (mm) | FE/modal - 1 | heave acc. RMS diff. / peak "
-             "| peak acc. modal / FE (m/s^2) |")
-    L.append("|---|---|---|---|---|---|")
+             "| peak acc. modal / FE (m/s^2) | FE run ends at (s) | FE max |eta| whole run (mm) |")
+    L.append("|---|---|---|---|---|---|---|---|")
     for m, f, label in (("soft1", "soft1_fe", "Soft 1"), ("stiff", "stiff_fe", "Stiff")):
         if m in rows and f in rows:
             c = compare_models(m, f)
             L.append(f"| {label} | {1e3 * c['peak_deflection_modal']:.4f} | "
                      f"{1e3 * c['peak_deflection_fe']:.4f} | {100 * c['deflection_rel']:+.2f} % | "
                      f"{100 * c['acc_rms_rel']:.2f} % | {c['peak_acc_modal']:.2f} / "
-                     f"{c['peak_acc_fe']:.2f} |")
+                     f"{c['peak_acc_fe']:.2f} | {c['fe_end']:.4f} | "
+                     f"{1e3 * c['fe_peak_whole_run']:.3f} |")
     L.append("")
     L.append("### Free-surface condition (rigid arches)")
     L.append("")

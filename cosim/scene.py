@@ -385,7 +385,8 @@ def _fluid_options(cfg: CaseConfig):
                       gradient=f.gradient, gradient_repulsion=f.gradient_repulsion,
                       repulsion_wall_normal=f.repulsion_wall_normal,
                       gradient_radius=f.gradient_radius, pair_repulsion=f.pair_repulsion,
-                      surface_head=f.surface_head)
+                      surface_head=f.surface_head,
+                      density_relaxation_time=f.density_relaxation_time)
 
 
 def _wrap_value_error(key: str, fn, *args, **kwargs):

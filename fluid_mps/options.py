@@ -49,6 +49,10 @@ class MPSOptions:
     pair_repulsion:   P_s, Pa: adds P_s d/n0 sum_{r_ij < l0} (l0/r_ij - 1) r_ij/r_ij^2 to every
                       fluid row's pressure gradient (a short-range pair repulsion, zero at and
                       beyond the spacing l0; 0 = off, the default)
+    density_relaxation_time: tau, s, of the density-error term of Eq. 2.1.6, alpha rho
+                      (n0 - n)/(n0 dt max(dt, tau)); 0 (default) = Eq. 2.1.6 as printed (tau = dt).
+                      Set to dt_max, a step shorter than dt_max (the CFL step of a fast wall, the
+                      last step of a run) no longer scales the density pressure by 1/dt^2
     surface_head:     "zero_pressure": the surface particles' Dirichlet pressure as a hydrostatic
                       head in spacings, p = rho g surface_head l0 (0 = the original p = 0, the
                       default; 0.5 puts the zero-pressure level half a spacing above the
@@ -81,6 +85,7 @@ class MPSOptions:
     repulsion_wall_normal: bool = False
     pair_repulsion: float = 0.0
     surface_head: float = 0.0
+    density_relaxation_time: float = 0.0
 
     def __post_init__(self) -> None:
         def positive(name: str) -> None:
@@ -111,6 +116,10 @@ class MPSOptions:
         if not (isinstance(self.surface_head, (int, float)) and 0.0 <= self.surface_head <= 2.0):
             raise ValueError("MPSOptions.surface_head must be in [0, 2] (spacings), "
                              f"got {self.surface_head!r}")
+        if not (isinstance(self.density_relaxation_time, (int, float))
+                and 0.0 <= self.density_relaxation_time < math.inf):
+            raise ValueError("MPSOptions.density_relaxation_time must be a finite number >= 0 (s), "
+                             f"got {self.density_relaxation_time!r}")
         if self.cfl > 1.0:
             raise ValueError(f"MPSOptions.cfl must be <= 1, got {self.cfl!r}")
         if self.dt_min >= self.dt_max:

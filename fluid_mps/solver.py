@@ -434,7 +434,8 @@ class MPSFluid:
         t3 = clock()
         tm["density"] += t3 - t2
         floor = density_floor(st, nb, r, surface, self.re_grad, nf, na)
-        source = ppe_source(n, div, self.n0_grad, o.density, dt, floor, surface, na)
+        source = ppe_source(n, div, self.n0_grad, o.density, dt, floor, surface, na,
+                            o.density_relaxation_time)
         isolated = walls_without_fluid(st, nb, r, self.re_lap, nf, na)
         if o.free_surface == "conceptual":
             n_tilde = close_number_density(st, nb, r, self.re_lap, l0, self.n0_lap, na)

@@ -13,6 +13,7 @@ from fluid_mps.pressure import (
     free_surface_flags,
     pcg_jacobi,
     pcg_ssor,
+    ppe_source,
     to_scipy,
 )
 
@@ -26,6 +27,25 @@ def test_alpha_both_branches():
     assert alpha_coefficient(0.02, -3.0, 1e-3) == pytest.approx(0.02)
     assert alpha_coefficient(-0.02, 3.0, 1e-3) == pytest.approx(0.02)
     assert alpha_coefficient(0.0, 3.0, 1e-3) == pytest.approx(3e-3)
+
+
+def test_density_term_time_scale():
+    """Eq. 2.1.6's density term scales as 1/dt^2; with a relaxation time tau it scales as
+    1/(dt max(dt, tau)): halving the step doubles it instead of quadrupling it, and a step of
+    tau (or longer) is the printed form."""
+    n0, rho = 10.0, 1000.0
+    n = np.array([10.2, 9.9])           # compressed, expanded (not floored)
+    div = np.zeros(2)
+    floor = np.zeros(2, np.bool_)
+    surf = np.zeros(2, np.bool_)
+    dt = 5e-4
+    printed = ppe_source(n, div, n0, rho, dt, floor, surf, 2)
+    np.testing.assert_allclose(printed, np.abs((n0 - n) / n0) * rho * (n0 - n) / n0 / dt ** 2)
+    np.testing.assert_array_equal(ppe_source(n, div, n0, rho, dt, floor, surf, 2, dt), printed)
+    half = ppe_source(n, div, n0, rho, dt / 2, floor, surf, 2)
+    half_tau = ppe_source(n, div, n0, rho, dt / 2, floor, surf, 2, dt)
+    np.testing.assert_allclose(half / printed, 4.0)
+    np.testing.assert_allclose(half_tau / printed, 2.0)
 
 
 def _w(r, re):
