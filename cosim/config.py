@@ -130,6 +130,9 @@ class StructureSection:
     mode_cutoff: float = spec(0.0, unit="rad/s", ge=0.0,
                               doc="keep modes up to this frequency (0: use n_modes)")
     n_elements: int = spec(40, ge=2, le=2000, doc="Hermite elements of the FE arch")
+    hht_alpha: float = spec(0.0, ge=-1.0 / 3.0, le=0.0, doc="HHT alpha of the structure's time "
+                            "integration (0: Newmark average acceleration; -0.05 damps the modes "
+                            "the step does not resolve)")
     velocity: float = spec(0.0, unit="m/s", doc="prescribed model: constant vertical velocity")
     arch: ArchSection | None = spec(None, doc="[structure.arch] material of the two arches")
 

@@ -102,7 +102,8 @@ def _modal(cfg, surfaces, arch_names, **kw):
 
     return ModalArchBody(mass=cfg.structure.mass, section=arch_section(cfg),
                          n_modes=modal_count(cfg), surfaces=surfaces, arch_names=arch_names,
-                         initial_velocity=cfg.body.initial_velocity if cfg.body else 0.0, **kw)
+                         initial_velocity=cfg.body.initial_velocity if cfg.body else 0.0,
+                         hht_alpha=cfg.structure.hht_alpha, **kw)
 
 
 @structures.register("fe")
@@ -112,7 +113,8 @@ def _fe(cfg, surfaces, arch_names, **kw):
     return FEArchBody(mass=cfg.structure.mass, section=arch_section(cfg),
                       n_elements=cfg.structure.n_elements, surfaces=surfaces,
                       arch_names=arch_names,
-                      initial_velocity=cfg.body.initial_velocity if cfg.body else 0.0, **kw)
+                      initial_velocity=cfg.body.initial_velocity if cfg.body else 0.0,
+                      hht_alpha=cfg.structure.hht_alpha, **kw)
 
 
 def modal_count(cfg) -> int:

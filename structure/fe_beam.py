@@ -146,6 +146,7 @@ class FEArchBody(ArchBody):
         initial_velocity: float = 0.0,
         gravity: float = GRAVITY,
         heave_fixed: bool = False,
+        hht_alpha: float = 0.0,
     ) -> None:
         self.fe = ClampedHermiteArch(section, n_elements)
         if int(n_modes_report) != n_modes_report or not 1 <= n_modes_report <= self.fe.n_dofs:
@@ -170,6 +171,7 @@ class FEArchBody(ArchBody):
             initial_velocity=initial_velocity,
             gravity=gravity,
             heave_fixed=heave_fixed,
+            hht_alpha=hht_alpha,
         )
 
     def _modal_output(self, q: np.ndarray) -> np.ndarray:

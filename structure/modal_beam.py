@@ -62,6 +62,7 @@ class ArchBody(LinearBody):
         initial_velocity: float = 0.0,
         gravity: float = GRAVITY,
         heave_fixed: bool = False,
+        hht_alpha: float = 0.0,
     ) -> None:
         if not np.isfinite(mass) or mass - 2.0 * section.M_F <= 0.0:
             raise ValueError(
@@ -128,6 +129,7 @@ class ArchBody(LinearBody):
             d0=np.zeros(m + 1),
             v0=v0,
             free=free,
+            hht_alpha=hht_alpha,
         )
 
     # -- arch quantities ------------------------------------------------------------------
@@ -201,6 +203,7 @@ class ModalArchBody(ArchBody):
         initial_velocity: float = 0.0,
         gravity: float = GRAVITY,
         heave_fixed: bool = False,
+        hht_alpha: float = 0.0,
     ) -> None:
         if int(n_modes) != n_modes or n_modes < 1:
             raise ValueError(f"n_modes must be an integer >= 1, got {n_modes!r}")
@@ -222,6 +225,7 @@ class ModalArchBody(ArchBody):
             initial_velocity=initial_velocity,
             gravity=gravity,
             heave_fixed=heave_fixed,
+            hht_alpha=hht_alpha,
         )
 
     def natural_frequencies(self) -> np.ndarray:

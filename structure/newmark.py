@@ -45,6 +45,15 @@ def newmark_velocity(
 class Newmark:
     """Newmark-beta for the linear system M a + C v + K d = F (average acceleration by default).
 
+    alpha < 0 (in [-1/3, 0]) is the Hilber-Hughes-Taylor alpha method: the equation is taken at
+        M a_{n+1} + (1 + alpha)(C v_{n+1} + K d_{n+1}) - alpha (C v_n + K d_n)
+            = (1 + alpha) F_{n+1} - alpha F_n,
+    with gamma = (1 - 2 alpha)/2, beta = (1 - alpha)^2/4: second order, unconditionally stable,
+    and it damps the modes that the step does not resolve (spectral radius (1 + alpha)/(1 - alpha)
+    as omega dt -> infinity; alpha = -0.05: 0.905 a step) while leaving the resolved ones
+    almost alone (damping ratio 9e-5 at omega dt = 0.25, 0.004 at omega dt = 1).
+    alpha = 0 is plain Newmark, to the bit.
+
     One linear solve per step, in acceleration form:
         (M + gamma dt C + beta dt^2 K) a_{n+1} = F_{n+1} - C v* - K d*,
         d* = d_n + dt v_n + dt^2 (1/2 - beta) a_n,   v* = v_n + dt (1 - gamma) a_n,
@@ -60,7 +69,13 @@ class Newmark:
         damping: np.ndarray | None = None,
         gamma: float = 0.5,
         beta: float = 0.25,
+        alpha: float = 0.0,
     ) -> None:
+        if not -1.0 / 3.0 <= alpha <= 0.0:
+            raise ValueError(f"HHT alpha must be in [-1/3, 0], got {alpha!r}")
+        if alpha != 0.0:
+            gamma, beta = 0.5 - alpha, 0.25 * (1.0 - alpha) ** 2
+        self.alpha = float(alpha)
         self.mass = np.array(mass, dtype=np.float64, ndmin=2)
         self.stiffness = np.array(stiffness, dtype=np.float64, ndmin=2)
         n = self.mass.shape[0]
@@ -84,8 +99,10 @@ class Newmark:
 
     def _effective(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
         if dt != self._dt:
+            c = 1.0 + self.alpha
             matrix = (
-                self.mass + self.gamma * dt * self.damping + self.beta * dt * dt * self.stiffness
+                self.mass + c * self.gamma * dt * self.damping
+                + c * self.beta * dt * dt * self.stiffness
             )
             self._factor = scipy.linalg.lu_factor(matrix)
             self._dt = dt
@@ -96,14 +113,24 @@ class Newmark:
         return np.linalg.solve(self.mass, force - self.damping @ v - self.stiffness @ d)
 
     def step(
-        self, d: np.ndarray, v: np.ndarray, a: np.ndarray, dt: float, force: np.ndarray
+        self, d: np.ndarray, v: np.ndarray, a: np.ndarray, dt: float, force: np.ndarray,
+        force_prev: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """One step from (d_n, v_n, a_n) under F_{n+1}; returns (d_{n+1}, v_{n+1}, a_{n+1})."""
+        """One step from (d_n, v_n, a_n) under F_{n+1} (and F_n, for alpha < 0); returns
+        (d_{n+1}, v_{n+1}, a_{n+1})."""
         if not dt > 0.0:
             raise ValueError(f"time step dt must be positive, got {dt}")
         d_pred = d + dt * v + (0.5 - self.beta) * dt * dt * a
         v_pred = v + (1.0 - self.gamma) * dt * a
-        rhs = force - self.damping @ v_pred - self.stiffness @ d_pred
+        if self.alpha != 0.0:
+            if force_prev is None:
+                raise ValueError("the HHT alpha method needs the previous step's force F_n")
+            c = 1.0 + self.alpha
+            rhs = (c * force - self.alpha * force_prev
+                   - self.damping @ (c * v_pred - self.alpha * v)
+                   - self.stiffness @ (c * d_pred - self.alpha * d))
+        else:
+            rhs = force - self.damping @ v_pred - self.stiffness @ d_pred
         a_new = scipy.linalg.lu_solve(self._effective(dt), rhs)
         return d_pred + self.beta * dt * dt * a_new, v_pred + self.gamma * dt * a_new, a_new
 
@@ -133,7 +160,8 @@ class LinearBody:
     free:             (n,) bool, the entries of d that move; the others stay at their initial value
     d0, v0:           initial displacement and velocity
     The initial acceleration satisfies the equation of motion with no fluid load (the body starts
-    out of the water or at first contact).
+    out of the water or at first contact). hht_alpha: the integrator's HHT alpha (0: average
+    acceleration); the generalised force of the committed step is kept for it.
     """
 
     def __init__(
@@ -146,6 +174,7 @@ class LinearBody:
         d0: np.ndarray,
         v0: np.ndarray,
         free: np.ndarray | None = None,
+        hht_alpha: float = 0.0,
     ) -> None:
         names = [surface.name for surface in surfaces]
         if len(set(names)) != len(names):
@@ -164,16 +193,15 @@ class LinearBody:
         stiffness = np.asarray(stiffness, dtype=np.float64)
         f = self._free
         self._stiffness_coupling = stiffness[np.ix_(f, ~f)]
-        self.integrator = Newmark(mass[np.ix_(f, f)], stiffness[np.ix_(f, f)])
+        self.integrator = Newmark(mass[np.ix_(f, f)], stiffness[np.ix_(f, f)], alpha=hht_alpha)
         self._mass = mass
         self._stiffness = stiffness
         self._time = 0.0
         self._d = np.asarray(d0, dtype=np.float64).copy()
         self._v = np.where(f, np.asarray(v0, dtype=np.float64), 0.0)
         self._a = np.zeros(n)
-        self._a[f] = self.integrator.initial_acceleration(
-            self._d[f], self._v[f], self._reduced_force(self._gravity)
-        )
+        self._f = self._reduced_force(self._gravity)   # F_n of the committed step (HHT)
+        self._a[f] = self.integrator.initial_acceleration(self._d[f], self._v[f], self._f)
         zero = SurfaceLoad({s.name: np.zeros((s.n_points, 2)) for s in self._surfaces})
         self._force = self._load_outputs(zero)
         self._trial: tuple | None = None
@@ -241,29 +269,32 @@ class LinearBody:
     def solve(self, dt: float, loads: SurfaceLoad) -> np.ndarray:
         f = self._free
         force = self._reduced_force(self.generalised_force(loads))
-        d_f, v_f, a_f = self.integrator.step(self._d[f], self._v[f], self._a[f], dt, force)
+        d_f, v_f, a_f = self.integrator.step(self._d[f], self._v[f], self._a[f], dt, force,
+                                             self._f)
         d, v, a = self._d.copy(), self._v.copy(), self._a.copy()
         d[f], v[f], a[f] = d_f, v_f, a_f
-        self._trial = (self._time + dt, d, v, a, self._load_outputs(loads))
+        self._trial = (self._time + dt, d, v, a, self._load_outputs(loads), force)
         return d.copy()
 
     def commit(self) -> None:
         if self._trial is None:
             raise RuntimeError("commit() without a trial solve() since the last commit")
-        self._time, self._d, self._v, self._a, self._force = self._trial
+        self._time, self._d, self._v, self._a, self._force, self._f = self._trial
         self._trial = None
 
     def save(self) -> None:
         self._checkpoint = (
-            self._time, self._d.copy(), self._v.copy(), self._a.copy(), dict(self._force)
+            self._time, self._d.copy(), self._v.copy(), self._a.copy(), dict(self._force),
+            self._f.copy(),
         )
 
     def restore(self) -> None:
         if self._checkpoint is None:
             raise RuntimeError("restore() without a save()")
-        time, d, v, a, force = self._checkpoint
+        time, d, v, a, force, f = self._checkpoint
         self._time, self._d, self._v, self._a = time, d.copy(), v.copy(), a.copy()
         self._force = dict(force)
+        self._f = f.copy()
         self._trial = None
 
     @property
@@ -303,7 +334,7 @@ class LinearBody:
     def checkpoint_state(self) -> dict:
         """The committed state: time, d, v, a and the load outputs of the last solve."""
         return {"time": self._time, "d": self._d.copy(), "v": self._v.copy(),
-                "a": self._a.copy(), "force": dict(self._force)}
+                "a": self._a.copy(), "force": dict(self._force), "f": self._f.copy()}
 
     def load_checkpoint_state(self, state: dict) -> None:
         d = np.asarray(state["d"], dtype=np.float64)
@@ -314,4 +345,6 @@ class LinearBody:
         self._d, self._v = d.copy(), np.asarray(state["v"], dtype=np.float64).copy()
         self._a = np.asarray(state["a"], dtype=np.float64).copy()
         self._force = {k: float(v) for k, v in state["force"].items()}
+        if "f" in state:
+            self._f = np.asarray(state["f"], dtype=np.float64).copy()
         self._trial = self._checkpoint = None

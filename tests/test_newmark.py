@@ -91,3 +91,50 @@ def test_bad_parameters():
         Newmark([[1.0]], [[1.0]], beta=0.0)
     with pytest.raises(ValueError, match="dt"):
         Newmark([[1.0]], [[1.0]]).step(np.zeros(1), np.zeros(1), np.zeros(1), 0.0, np.zeros(1))
+
+
+def _hht_free(omega, dt, steps, alpha):
+    """Free vibration of m = 1, k = omega^2 from d = 1 with the HHT alpha method."""
+    nm = Newmark(np.eye(1), np.array([[omega ** 2]]), alpha=alpha)
+    d, v = np.ones(1), np.zeros(1)
+    a = nm.initial_acceleration(d, v, np.zeros(1))
+    zero = np.zeros(1)
+    for _ in range(steps):
+        d, v, a = nm.step(d, v, a, dt, zero, zero)
+    return d, v, nm
+
+
+def test_hht_damps_unresolved_modes_and_keeps_resolved_ones():
+    alpha = -0.05
+    # omega dt = 50 (a mode far above the Nyquist limit): plain Newmark keeps its amplitude,
+    # HHT removes it (measured 1.3e-4 after 100 steps; spectral radius -> 0.905 a step)
+    for a, bound in ((0.0, None), (alpha, 1e-3)):
+        d, v, nm = _hht_free(50.0, 1.0, 100, a)
+        amplitude = np.sqrt(2 * nm.energy(d, v)) / 50.0
+        if bound is None:
+            assert amplitude == pytest.approx(1.0, abs=1e-12)
+        else:
+            assert amplitude < bound
+    # omega dt = 0.25 (the soft arch's first mode at dt = 5e-4 s): 100 steps, < 0.5 % lost
+    d, v, nm = _hht_free(0.25, 1.0, 100, alpha)
+    assert np.sqrt(2 * nm.energy(d, v)) / 0.25 > 0.995
+
+
+def test_hht_is_second_order_and_alpha_zero_is_newmark():
+    omega, t_end = 2.0 * np.pi, 1.0
+    errors = []
+    for n in (50, 100, 200):
+        d, _, _ = _hht_free(omega, t_end / n, n, -0.1)
+        errors.append(abs(d[0] - np.cos(omega * t_end)))
+    # at least second order (at t = one period the phase and amplitude errors partly cancel and
+    # the ratio is ~8.5)
+    assert errors[0] / errors[1] > 3.5 and errors[1] / errors[2] > 3.5
+    plain = Newmark(np.eye(1), np.array([[4.0]]))
+    hht0 = Newmark(np.eye(1), np.array([[4.0]]), alpha=0.0)
+    args = (np.ones(1), np.zeros(1), np.array([-4.0]), 0.01, np.array([0.3]))
+    for x, y in zip(plain.step(*args), hht0.step(*args, np.array([0.1]))):
+        np.testing.assert_array_equal(x, y)
+    with pytest.raises(ValueError, match="alpha"):
+        Newmark(np.eye(1), np.eye(1), alpha=-0.5)
+    with pytest.raises(ValueError, match="previous step"):
+        Newmark(np.eye(1), np.eye(1), alpha=-0.1).step(*args)

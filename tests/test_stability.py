@@ -106,12 +106,10 @@ def test_trimaran_drop_fast(speed):
                 p_bound=water_hammer_pressure(speed))
 
 
-@pytest.mark.xfail(raises=FluidError, strict=True,
-                   reason="documented limit (docs/stability_suite.md): the arch (E/10, omega_1 = "
-                          "161 rad/s) rings at ~7 mm from the hull impact's deceleration; when the "
-                          "water reaches it (t ~ 0.13 s at l0 = 0.02 m) the MPS pressure spikes of "
-                          "the flat impact drive the light arch's wall particles past 100 m/s")
 def test_soft1_arch_ten_times_softer():
+    """The arch at E/10 (omega_1 = 161 rad/s). Measured 2026-12-15: completes to 0.15 s at
+    l0 = 0.02 m, with the case's HHT alpha = -0.05 and with plain Newmark alike (it was a
+    documented failure before the symmetric dummies, docs/stability_suite.md)."""
     run_checked("trimaran_soft1", COARSE + ["structure.arch.youngs_modulus=3.25e8",
                                             "case.end_time=0.15"],
                 p_bound=water_hammer_pressure(1.7))
