@@ -61,6 +61,14 @@ def test_arch_load_table_with_a_given_contact_time_and_a_short_run():
     assert short["first_peak_mean"] == pytest.approx(tab["first_peak_mean"])
 
 
+def test_arch_touch_time_is_the_first_closed_gap():
+    t = np.linspace(0.0, 0.1, 11)
+    gap = 0.05 - t                       # closes at t = 0.05, stays closed
+    assert arch_touch_time(t, gap) == pytest.approx(0.05)
+    assert math.isnan(arch_touch_time(t, np.full_like(t, np.inf)))   # no water near the arches
+    assert arch_touch_time(t, np.where(t < 0.03, 1.0, -0.001)) == pytest.approx(0.03)
+
+
 def test_no_contact_and_lobe_errors():
     t = np.linspace(0, 0.4, 100)
     f = np.full_like(t, 3.0)  # below the threshold
