@@ -84,6 +84,8 @@ class FluidSection:
                                  "one spacing, zero at l0 (docs/stability.md; 0: off)")
     density_relaxation_time: float = spec(0.0, unit="s", ge=0.0, doc="time scale of the density-"
                                           "error term of the PPE source (0: the step, Eq. 2.1.6)")
+    wall_density_source: bool = spec(True, doc="density-error term of the PPE source on the wall "
+                                     "rows too (false: velocity divergence only there)")
     surface_head: float = spec(0.0, ge=0.0, le=2.0, doc="zero_pressure: surface particles' "
                                "pressure rho g h l0, h in spacings (0: p = 0)")
     max_leaked: int = spec(-1, ge=-1, doc="stop the run (exit 3) when more fluid particles than "

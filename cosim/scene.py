@@ -386,7 +386,8 @@ def _fluid_options(cfg: CaseConfig):
                       repulsion_wall_normal=f.repulsion_wall_normal,
                       gradient_radius=f.gradient_radius, pair_repulsion=f.pair_repulsion,
                       surface_head=f.surface_head,
-                      density_relaxation_time=f.density_relaxation_time)
+                      density_relaxation_time=f.density_relaxation_time,
+                      wall_density_source=f.wall_density_source)
 
 
 def _wrap_value_error(key: str, fn, *args, **kwargs):

@@ -53,6 +53,11 @@ class MPSOptions:
                       (n0 - n)/(n0 dt max(dt, tau)); 0 (default) = Eq. 2.1.6 as printed (tau = dt).
                       Set to dt_max, a step shorter than dt_max (the CFL step of a fast wall, the
                       last step of a run) no longer scales the density pressure by 1/dt^2
+    wall_density_source: the density-error term of Eq. 2.1.6 on the wall rows too (True, the
+                      default) or only the velocity divergence there (False): a wall row's number
+                      density includes its own wall and dummy particles, and any excess of that
+                      layout over n0 becomes a pressure as soon as fluid is near (the pre-contact
+                      force, docs/coupling.md)
     surface_head:     "zero_pressure": the surface particles' Dirichlet pressure as a hydrostatic
                       head in spacings, p = rho g surface_head l0 (0 = the original p = 0, the
                       default; 0.5 puts the zero-pressure level half a spacing above the
@@ -86,6 +91,7 @@ class MPSOptions:
     pair_repulsion: float = 0.0
     surface_head: float = 0.0
     density_relaxation_time: float = 0.0
+    wall_density_source: bool = True
 
     def __post_init__(self) -> None:
         def positive(name: str) -> None:
@@ -120,6 +126,9 @@ class MPSOptions:
                 and 0.0 <= self.density_relaxation_time < math.inf):
             raise ValueError("MPSOptions.density_relaxation_time must be a finite number >= 0 (s), "
                              f"got {self.density_relaxation_time!r}")
+        if not isinstance(self.wall_density_source, bool):
+            raise ValueError("MPSOptions.wall_density_source must be true or false, "
+                             f"got {self.wall_density_source!r}")
         if self.cfl > 1.0:
             raise ValueError(f"MPSOptions.cfl must be <= 1, got {self.cfl!r}")
         if self.dt_min >= self.dt_max:

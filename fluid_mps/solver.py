@@ -436,6 +436,10 @@ class MPSFluid:
         floor = density_floor(st, nb, r, surface, self.re_grad, nf, na)
         source = ppe_source(n, div, self.n0_grad, o.density, dt, floor, surface, na,
                             o.density_relaxation_time)
+        if not o.wall_density_source:
+            # wall rows: the velocity divergence only (their number density counts the wall's own
+            # dummy layout, whose excess over n0 reads as compression when water comes near)
+            source[nf:] = o.density * div[nf:] / dt
         isolated = walls_without_fluid(st, nb, r, self.re_lap, nf, na)
         if o.free_surface == "conceptual":
             n_tilde = close_number_density(st, nb, r, self.re_lap, l0, self.n0_lap, na)
