@@ -1,13 +1,13 @@
 """Still water stays still (issue 4): the corrected gradient, short still-water runs (default),
-the H/25 acceptance run of `zero_pressure` (default) and the issue's other acceptance runs
+the H/50 acceptance run of `zero_pressure` (default) and the issue's other acceptance runs
 (`python -m pytest -m slow tests/test_still_water.py`).
 
 The acceptance runs are the issue's targets (tank 1.0 m, H = 0.5 m, from rest, to 3 s; bottom
 probe within 1 % of rho g (H + delta - y_probe), std < 3 % of rho g H, u_max < 0.05 m/s, surface
 flat within l0, no particle through a wall). `zero_pressure` with the still-water set (corrected
-gradient, pair repulsion, surface head; docs/stability.md) meets them at H/25 and H/50, not yet
-at H/100 nor over 10 s (the speed); `conceptual` does not yet (those runs are xfail, non-strict:
-an xpass means the method got there).
+gradient, pair repulsion, surface head, no shifting; docs/stability.md) meets them at H/25 and
+H/50 (3 s and 10 s), not yet at H/100 (the speed); `conceptual` does not yet (those runs are
+xfail, non-strict: an xpass means the method got there).
 """
 
 import sys
@@ -145,7 +145,8 @@ def _still(mode, t_end, **opts):
     ("conceptual", {"gradient": "corrected", "gradient_repulsion": 0.3, "gradient_radius": 3.1,
                     "repulsion_wall_normal": True}),
     ("conceptual", {"gradient": "corrected", "gradient_repulsion": 0.3}),
-    ("zero_pressure", {"gradient": "corrected", "pair_repulsion": 3000.0, "surface_head": 0.5}),
+    ("zero_pressure", {"gradient": "corrected", "pair_repulsion": 3000.0, "surface_head": 0.5,
+                       "shifting": False}),
     # (zero_pressure with the corrected gradient alone reaches 0.062 m/s here)
 ])
 def test_short_still_water_run_stays_still_and_inside(mode, opts):
@@ -164,15 +165,16 @@ def test_short_still_water_run_stays_still_and_inside(mode, opts):
 # the best settings measured for each condition (docs/stability.md)
 ACCEPT = {"conceptual": {"gradient": "corrected", "gradient_repulsion": 0.3, "gradient_radius": 3.1,
                          "repulsion_wall_normal": True},
-          "zero_pressure": {"gradient": "corrected", "pair_repulsion": 3000.0, "surface_head": 0.5}}
+          "zero_pressure": {"gradient": "corrected", "pair_repulsion": 3000.0, "surface_head": 0.5,
+                            "shifting": False}}
 # the documented offset delta of each condition (the p = 0 level above the top particles, less
 # the l0/2 from the cell edge): conceptual l0/2 (its conceptual particles), zero_pressure 0 (its
 # surface head of l0/2 puts p = 0 at the cell edge)
 DELTA = {"conceptual": 0.5, "zero_pressure": 0.0}
 OPEN = pytest.mark.xfail(reason="issue 4 open for conceptual: still water starts moving at "
                                 "~1 s (docs/stability.md)", strict=False)
-LATE = pytest.mark.xfail(reason="issue 4: the zero-pressure set passes 0.05 m/s at 2.35 s at H/100 "
-                                "and at 9.5 s over 10 s at H/50 (docs/stability.md)", strict=False)
+LATE = pytest.mark.xfail(reason="issue 4: the zero-pressure set passes 0.05 m/s at 2.6 s at H/100 "
+                                "(docs/stability.md)", strict=False)
 
 
 def _check(r, mode):
@@ -185,24 +187,23 @@ def _check(r, mode):
     assert r["leaked_through_walls"] == 0 and r["outside_tank"] == 0
 
 
-def test_zero_pressure_still_water_h25_3s():
-    """The issue's run at l0 = H/25 (measured: bottom -0.22 %, std 2.74 %, peak speed
-    0.034 m/s, surface spread 0.09 l0; ~20 s)."""
-    _check(measure("zero_pressure", 0.02, 1.0, 0.5, 3.0, 1.0, **ACCEPT["zero_pressure"]),
+def test_zero_pressure_still_water_h50_3s():
+    """The issue's run at l0 = H/50 (measured: bottom -0.31 %, std 1.63 %, peak speed
+    0.014 m/s, surface spread 0.06 l0; ~2 min on 2 cores)."""
+    _check(measure("zero_pressure", 0.01, 1.0, 0.5, 3.0, 1.0, **ACCEPT["zero_pressure"]),
            "zero_pressure")
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("mode, per_depth", [
     pytest.param("conceptual", 25, marks=OPEN), pytest.param("conceptual", 50, marks=OPEN),
-    pytest.param("conceptual", 100, marks=OPEN), ("zero_pressure", 50),
+    pytest.param("conceptual", 100, marks=OPEN), ("zero_pressure", 25),
     pytest.param("zero_pressure", 100, marks=LATE)])
 def test_hydrostatic_tank_3s(mode, per_depth):
     _check(measure(mode, 0.5 / per_depth, 1.0, 0.5, 3.0, 1.0, **ACCEPT[mode]), mode)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("mode", [pytest.param("conceptual", marks=OPEN),
-                                  pytest.param("zero_pressure", marks=LATE)])
+@pytest.mark.parametrize("mode", [pytest.param("conceptual", marks=OPEN), "zero_pressure"])
 def test_hydrostatic_tank_10s(mode):
     _check(measure(mode, 0.01, 1.0, 0.5, 10.0, 1.0, **ACCEPT[mode]), mode)
