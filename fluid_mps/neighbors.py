@@ -73,7 +73,7 @@ def build_cells(x, y, xmin, ymin, cell, ncx, ncy):
 
 
 @njit(cache=True)
-def _scan_cells(x, y, i, qx, qy, mirror_x, image, cell_start, order, xs, ys, cid_q, ncx, ncy,
+def _scan_cells(i, qx, qy, mirror_x, image, cell_start, order, xs, ys, cid_q, ncx, ncy,
                 r2max, cap, base, k, buf_j, buf_d2, buf_s, plane_tol):
     """Candidates j in the 3 x 3 cells around cell cid_q within the radius of row i at (qx, qy)
     (image = True: j's image (2 mirror_x - x_j, y_j) against the row's position). Returns the
@@ -126,7 +126,7 @@ def _neighbor_csr(x, y, n_rows, cell_start, order, cid, ncx, ncy, radius, r_min,
     count[0] = 0
     for i in range(n_rows):
         base = i * cap
-        k = _scan_cells(x, y, i, x[i], y[i], mirror_x, False, cell_start, order, xs, ys,
+        k = _scan_cells(i, x[i], y[i], mirror_x, False, cell_start, order, xs, ys,
                         cid[i], ncx, ncy, r2max, cap, base, 0, buf_j, buf_d2, buf_s, plane_tol)
         if k < 0:
             return -1
@@ -135,7 +135,7 @@ def _neighbor_csr(x, y, n_rows, cell_start, order, cid, ncx, ncy, radius, r_min,
             mx = 2.0 * mirror_x - x[i]
             cx = min(max(int((mx - xmin) / radius), 0), ncx - 1)
             cy = min(max(int((y[i] - ymin) / radius), 0), ncy - 1)
-            k = _scan_cells(x, y, i, x[i], y[i], mirror_x, True, cell_start, order, xs, ys,
+            k = _scan_cells(i, x[i], y[i], mirror_x, True, cell_start, order, xs, ys,
                             cy * ncx + cx, ncx, ncy, r2max, cap, base, k, buf_j, buf_d2, buf_s,
                             plane_tol)
             if k < 0:
