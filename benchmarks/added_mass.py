@@ -71,19 +71,12 @@ def plate(spacing: float, dvs=(-0.01, -0.1), half_width: float = 0.1, depth: flo
 
 
 def wedge(spacing: float, t_probe: float = 0.06, dv: float = -0.01) -> list[dict]:
-    from cosim.config import load_case
     from cosim.references import wagner_half_width
-    from cosim.scene import build_scene
+    from wedge_validation import drop_scene, hold_at
 
-    cfg = load_case("wedge_drop", [f"fluid.spacing={spacing!r}", "structure.mass=100.0",
-                                   "output.snapshot_interval=0.0"])
-    scene = build_scene(cfg)
-    while scene.time < t_probe - 1e-12:
-        scene.step(cfg.case.end_time)
+    cfg, scene = drop_scene(spacing, 100.0)
+    dt = hold_at(scene, cfg, t_probe)
     fluid, structure = scene.fluid, scene.structure
-    dt = fluid.stable_dt()
-    fluid.save()
-    structure.save()
     m0 = structure.motion(np.array(structure.predict(dt), float).ravel(), dt)
 
     def force(motion) -> float:

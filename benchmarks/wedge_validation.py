@@ -341,6 +341,26 @@ def _plot_drop(runs: dict, masses: list[float], out: Path) -> None:
 
 # ------------------------------------------------------------------- the fluid's Jacobian
 
+def drop_scene(spacing: float, mass: float = 100.0):
+    """(cfg, scene) of the wedge drop at l0 = spacing and body mass `mass` (kg/m), no snapshots."""
+    from cosim.config import load_case
+    from cosim.scene import build_scene
+
+    cfg = load_case("wedge_drop", [f"fluid.spacing={spacing!r}", f"structure.mass={mass!r}",
+                                   "output.snapshot_interval=0.0"])
+    return cfg, build_scene(cfg)
+
+
+def hold_at(scene, cfg, t: float) -> float:
+    """Advance the scene to t, save the fluid and the structure there (a step can then be tried
+    and undone with restore()), and return the next step's dt."""
+    while scene.time < t - 1e-12:
+        scene.step(cfg.case.end_time)
+    scene.fluid.save()
+    scene.structure.save()
+    return scene.fluid.stable_dt()
+
+
 def added_mass_probe(spacing: float, times: list[float], eps: float = 1e-6,
                      mass: float = 100.0) -> list[dict]:
     """The interface Jacobian J = d d~ / d d of the wedge drop, measured by perturbation.
@@ -352,21 +372,13 @@ def added_mass_probe(spacing: float, times: list[float], eps: float = 1e-6,
     plate m_a = rho pi c^2 / 2 at Wagner's c(t) (the mass the coupling has to iterate against in
     a solver that feels it within the step: J = -m_a / M).
     """
-    from cosim.config import load_case
     from cosim.references import wagner_half_width
-    from cosim.scene import build_scene
 
-    cfg = load_case("wedge_drop", [f"fluid.spacing={spacing!r}", f"structure.mass={mass!r}",
-                                   "output.snapshot_interval=0.0"])
-    scene = build_scene(cfg)
+    cfg, scene = drop_scene(spacing, mass)
     rows = []
     for t_probe in times:
-        while scene.time < t_probe - 1e-12:
-            scene.step(cfg.case.end_time)
+        dt = hold_at(scene, cfg, t_probe)
         fluid, structure = scene.fluid, scene.structure
-        dt = fluid.stable_dt()
-        fluid.save()
-        structure.save()
         d_p = np.array(structure.predict(dt), dtype=float).ravel()
         out = []
         for d in (d_p, d_p + eps):
