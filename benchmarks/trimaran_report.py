@@ -47,10 +47,11 @@ CASES: dict[str, tuple[str, list[str]]] = {
     "soft1_fe": ("trimaran_soft1", ["structure.model=\"fe\""]),
     "stiff_fe": ("trimaran_stiff", ["structure.model=\"fe\""]),
     "rigid_zp": ("trimaran_rigid", ["fluid.free_surface=\"zero_pressure\""]),
-    # the zero-pressure run stops on a coupling that does not converge (see docs/trimaran.md);
-    # accepting the last iterate (logged) takes it to 0.4 s
-    "rigid_zp_accept": ("trimaran_rigid", ["fluid.free_surface=\"zero_pressure\"",
-                                           "coupling.on_max_iterations=\"accept\""]),
+    # with the surface flags reclassified at every coupling pass (each_pass) the zero-pressure
+    # run stops on a coupling step that cannot converge (see docs/trimaran.md); the cases keep
+    # the first pass's flags
+    "rigid_zp_each_pass": ("trimaran_rigid", ["fluid.free_surface=\"zero_pressure\"",
+                                              "fluid.iteration_flags=\"each_pass\""]),
     "rigid_l0.02": ("trimaran_rigid", ["fluid.spacing=0.02"]),
     "rigid_l0.0075": ("trimaran_rigid", ["fluid.spacing=0.0075"]),  # 1.5 m / 200
     # to 0.12 s only (both peaks are before it; ~8x the cost of l0 = 0.01 m per step)
@@ -246,8 +247,8 @@ def figures() -> list[str]:
         "soft1_soft2": (["soft1", "soft2"], ["Soft 1", "Soft 2"]),
         "modal_fe": (["soft1", "soft1_fe", "stiff", "stiff_fe"],
                      ["Soft 1 modal", "Soft 1 FE", "Stiff modal", "Stiff FE"]),
-        "free_surface": (["rigid", "rigid_zp", "rigid_zp_accept"],
-                         ["conceptual", "zero_pressure", "zero_pressure (accept)"]),
+        "free_surface": (["rigid", "rigid_zp", "rigid_zp_each_pass"],
+                         ["conceptual", "zero_pressure", "zero_pressure (each_pass flags)"]),
         "resolution": ([n for n, _ in RESOLUTION], [f"l0 = {h:g} m" for _, h in RESOLUTION]),
     }
     written = []
@@ -393,7 +394,7 @@ def report() -> str:
              "wall (s) |")
     L.append("|---|---|---|---|---|---|---|---|---|")
     for n, label in (("rigid", "conceptual"), ("rigid_zp", "zero_pressure"),
-                     ("rigid_zp_accept", "zero_pressure, on_max_iterations = accept")):
+                     ("rigid_zp_each_pass", "zero_pressure, iteration_flags = each_pass")):
         if n in rows:
             r = rows[n]
             L.append(f"| {label} | {r['status']} (to t = {r['end_time']:.4f} s) | "
@@ -403,7 +404,7 @@ def report() -> str:
                      f"{fmt(r.get('arch_first_peak_mean'), '.1f')} | {r['steps']} | "
                      f"{r['wall_time_s']:.1f} |")
     if "rigid" in rows and "rigid_zp" in rows:
-        L += [""] + pre_impact(rows, [n for n in ("rigid_zp", "rigid_zp_accept") if n in rows])
+        L += [""] + pre_impact(rows, [n for n in ("rigid_zp", "rigid_zp_each_pass") if n in rows])
     L.append("")
     L.append("### Resolution (rigid arches)")
     L.append("")

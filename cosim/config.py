@@ -54,6 +54,9 @@ class CaseSection:
     name: str = spec(doc="case name, written into results")
     end_time: float = spec(unit="s", gt=0.0, doc="simulated end time")
     description: str = spec("", doc="free text")
+    gravity: float = spec(9.81, unit="m/s^2", ge=0.0, doc="gravitational acceleration, acting in "
+                          "-y on the water and the body (0: the gravity-free entry of the "
+                          "similarity solutions)")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -86,6 +89,10 @@ class FluidSection:
                                           "error term of the PPE source (0: the step, Eq. 2.1.6)")
     wall_density_source: bool = spec(True, doc="density-error term of the PPE source on the wall "
                                      "rows too (false: velocity divergence only there)")
+    iteration_flags: str = spec("each_pass", choices=("each_pass", "first_pass"),
+                                doc="coupling re-iterations of a step: classify the free surface "
+                                    "and the Dirichlet walls afresh, or reuse the first pass's "
+                                    "flags (a continuous load for the fixed point)")
     surface_head: float = spec(0.0, ge=0.0, le=2.0, doc="zero_pressure: surface particles' "
                                "pressure rho g h l0, h in spacings (0: p = 0)")
     max_leaked: int = spec(-1, ge=-1, doc="stop the run (exit 3) when more fluid particles than "

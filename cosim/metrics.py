@@ -24,7 +24,6 @@ import math
 import numpy as np
 
 from cosim.config import CaseConfig
-from cosim.interfaces import GRAVITY
 
 
 def _front(cfg: CaseConfig, r: dict) -> dict:
@@ -50,7 +49,7 @@ def _hydrostatic(cfg: CaseConfig, r: dict) -> dict:
     if r["time"][-1] < ref.t_start:
         return {"error": math.nan, "note": f"run ended before reference.t_start = {ref.t_start} s"}
     err = hydrostatic_error(r["sensors/pressure"][:, k], r["time"], y_probe, H,
-                            rho=cfg.fluid.density, g=GRAVITY, t_start=ref.t_start,
+                            rho=cfg.fluid.density, g=cfg.case.gravity, t_start=ref.t_start,
                             delta=ref.delta * cfg.fluid.spacing)
     return {"bottom_mean": err["mean"], "bottom_reference": err["reference"],
             "bottom_rel_error": err["rel_error_mean"], "bottom_rel_std": err["rel_std"],
@@ -83,7 +82,7 @@ def _wedge(cfg: CaseConfig, r: dict) -> dict:
     # penetration h (from the heave; Y = 0 at the start, keel `gap` above the water) is removed
     gap = cfg.body.initial_gap if cfg.body.initial_gap >= 0 else cfg.fluid.spacing
     h = np.clip(-np.asarray(r["body/heave"], float) - gap, 0.0, None)
-    buoyancy = cfg.fluid.density * GRAVITY * h ** 2 / math.tan(math.radians(deadrise))
+    buoyancy = cfg.fluid.density * cfg.case.gravity * h ** 2 / math.tan(math.radians(deadrise))
     # least-squares line F = C rho V^3 (t - t_onset) over the window (insensitive to the onset)
     slope, intercept = np.polyfit(tw, F[window], 1)
     c_mlm = mlm_force(1.0, 1.0, deadrise, rho=cfg.fluid.density)

@@ -84,7 +84,7 @@ def resolved_span(cfg) -> float:
 def _rigid(cfg, surfaces, **kw):
     from structure.rigid import RigidBody
 
-    return RigidBody(mass=cfg.structure.mass, surfaces=surfaces,
+    return RigidBody(mass=cfg.structure.mass, surfaces=surfaces, gravity=cfg.case.gravity,
                      initial_velocity=cfg.body.initial_velocity if cfg.body else 0.0, **kw)
 
 
@@ -103,7 +103,7 @@ def _modal(cfg, surfaces, arch_names, **kw):
     return ModalArchBody(mass=cfg.structure.mass, section=arch_section(cfg),
                          n_modes=modal_count(cfg), surfaces=surfaces, arch_names=arch_names,
                          initial_velocity=cfg.body.initial_velocity if cfg.body else 0.0,
-                         hht_alpha=cfg.structure.hht_alpha, **kw)
+                         hht_alpha=cfg.structure.hht_alpha, gravity=cfg.case.gravity, **kw)
 
 
 @structures.register("fe")
@@ -114,7 +114,7 @@ def _fe(cfg, surfaces, arch_names, **kw):
                       n_elements=cfg.structure.n_elements, surfaces=surfaces,
                       arch_names=arch_names,
                       initial_velocity=cfg.body.initial_velocity if cfg.body else 0.0,
-                      hht_alpha=cfg.structure.hht_alpha, **kw)
+                      hht_alpha=cfg.structure.hht_alpha, gravity=cfg.case.gravity, **kw)
 
 
 def modal_count(cfg) -> int:

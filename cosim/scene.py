@@ -30,14 +30,14 @@ def describe_scene(cfg: CaseConfig) -> dict[str, Any]:
         layers = 1 + f.n_dummy_layers
         n_wall = round((2 * tank.height + tank.width) / f.spacing) * layers
         scene["components"].append("fluid")
-        u_scale = math.sqrt(2 * 9.81 * max([tank.water_depth] + [b.height for b in tank.water]))
+        u_scale = math.sqrt(2 * cfg.case.gravity * max([tank.water_depth] + [b.height for b in tank.water]))
         if cfg.body is not None:
             u_scale = max(u_scale, abs(cfg.body.initial_velocity))
         scene["fluid"] = {
             "solver": f.solver, "free_surface": f.free_surface, "spacing": f.spacing,
             "particles_estimate": {"fluid": n_fluid, "tank_wall_and_dummy": n_wall},
             "dt_max": f.dt_max, "cfl": f.cfl,
-            "expected_dt": min(f.dt_max, f.cfl * f.spacing / u_scale),
+            "expected_dt": min(f.dt_max, f.cfl * f.spacing / u_scale) if u_scale > 0 else f.dt_max,
             "symmetry": f.symmetry,
         }
         outputs += ["fluid/cg_iterations"]
@@ -387,7 +387,8 @@ def _fluid_options(cfg: CaseConfig):
                       gradient_radius=f.gradient_radius, pair_repulsion=f.pair_repulsion,
                       surface_head=f.surface_head,
                       density_relaxation_time=f.density_relaxation_time,
-                      wall_density_source=f.wall_density_source)
+                      wall_density_source=f.wall_density_source, gravity=cfg.case.gravity,
+                      iteration_flags=f.iteration_flags)
 
 
 def _wrap_value_error(key: str, fn, *args, **kwargs):

@@ -58,6 +58,13 @@ class MPSOptions:
                       density includes its own wall and dummy particles, and any excess of that
                       layout over n0 becomes a pressure as soon as fluid is near (the pre-contact
                       force, docs/coupling.md)
+    iteration_flags:  "each_pass" (default): every advance classifies the particles afresh;
+                      "first_pass": the re-iterations of one coupling step (advance after
+                      restore) reuse the free-surface flags, the Dirichlet set and the
+                      isolated-wall flags of the step's first pass, so the fluid's load is a
+                      continuous function of the wall motion within the step (a flag that
+                      switches between passes is a jump no fixed-point iteration can converge
+                      below; docs/trimaran.md)
     surface_head:     "zero_pressure": the surface particles' Dirichlet pressure as a hydrostatic
                       head in spacings, p = rho g surface_head l0 (0 = the original p = 0, the
                       default; 0.5 puts the zero-pressure level half a spacing above the
@@ -92,6 +99,7 @@ class MPSOptions:
     surface_head: float = 0.0
     density_relaxation_time: float = 0.0
     wall_density_source: bool = True
+    iteration_flags: str = "each_pass"
 
     def __post_init__(self) -> None:
         def positive(name: str) -> None:
@@ -129,6 +137,9 @@ class MPSOptions:
         if not isinstance(self.wall_density_source, bool):
             raise ValueError("MPSOptions.wall_density_source must be true or false, "
                              f"got {self.wall_density_source!r}")
+        if self.iteration_flags not in ("each_pass", "first_pass"):
+            raise ValueError("MPSOptions.iteration_flags must be 'each_pass' or 'first_pass', "
+                             f"got {self.iteration_flags!r}")
         if self.cfl > 1.0:
             raise ValueError(f"MPSOptions.cfl must be <= 1, got {self.cfl!r}")
         if self.dt_min >= self.dt_max:

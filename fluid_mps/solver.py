@@ -182,6 +182,8 @@ class MPSFluid:
         self._set_particles(particles, group_names)
         self.stats = StepStats()
         self._saved = None
+        self._pass_flags = None   # (surface, isolated, dirichlet) of the first pass since save()
+        self._repeat = False      # the next advance re-runs the saved step
         self.timings = {k: 0.0 for k in ("predict", "neighbors", "density", "assembly", "solve",
                                          "correct", "shifting", "rest")}
 
@@ -429,8 +431,14 @@ class MPSFluid:
         n = number_density(st, nb, r, self.re_grad, na)
         n_lap = number_density(st, nb, r, self.re_lap, na)
         div = divergence(st, nb, dx, dy, r, P.u, P.v, self.re_grad, self.n0_grad, na, sg)
-        surface = free_surface_flags(st, nb, dx, dy, r, n, self.n0_grad, o.surface_beta,
-                                     self.re_grad, l0, nf, na)
+        frozen = self._pass_flags if self._repeat else None
+        if frozen is not None and len(frozen[0]) != na:
+            frozen = None  # the active set changed since the first pass
+        if frozen is None:
+            surface = free_surface_flags(st, nb, dx, dy, r, n, self.n0_grad, o.surface_beta,
+                                         self.re_grad, l0, nf, na)
+        else:
+            surface = frozen[0].copy()
         t3 = clock()
         tm["density"] += t3 - t2
         floor = density_floor(st, nb, r, surface, self.re_grad, nf, na)
@@ -440,17 +448,24 @@ class MPSFluid:
             # wall rows: the velocity divergence only (their number density counts the wall's own
             # dummy layout, whose excess over n0 reads as compression when water comes near)
             source[nf:] = o.density * div[nf:] / dt
-        isolated = walls_without_fluid(st, nb, r, self.re_lap, nf, na)
+        if frozen is None:
+            isolated = walls_without_fluid(st, nb, r, self.re_lap, nf, na)
+        else:
+            isolated = frozen[1].copy()
         if o.free_surface == "conceptual":
             n_tilde = close_number_density(st, nb, r, self.re_lap, l0, self.n0_lap, na)
             extra = conceptual_deficit(n_lap, n_tilde, na)
-            dirichlet = isolated
+            dirichlet = isolated.copy()
         else:
             extra = np.zeros(na)
             dirichlet = isolated | surface
             # the original condition: wall particles with a free-surface number density are
             # surface particles too
             dirichlet[nf:] |= n[nf:] < o.surface_beta * self.n0_grad
+        if frozen is not None:
+            dirichlet = frozen[2].copy()
+        elif o.iteration_flags == "first_pass" and self._saved is not None:
+            self._pass_flags = (surface.copy(), isolated.copy(), dirichlet.copy())
         indptr, indices, data = assemble_ppe(st, nb, r, self.re_lap, na, dirichlet, extra)
         b = ppe_rhs(source, self.lam_lap, self.n0_lap, dirichlet, na)
         t4 = clock()
@@ -614,6 +629,7 @@ class MPSFluid:
     def save(self) -> None:
         self._saved = (self.particles.copy_state(), self.time, self.step, self.stats,
                        self._surface.copy(), self._n.copy())
+        self._pass_flags, self._repeat = None, False
 
     def restore(self) -> None:
         if self._saved is None:
@@ -622,6 +638,7 @@ class MPSFluid:
         self.particles.set_state(state)
         self._surface[:] = surf
         self._n[:] = n
+        self._repeat = self.options.iteration_flags == "first_pass"
 
     # ---- outputs ----
     def front(self) -> float:
@@ -708,3 +725,4 @@ class MPSFluid:
         self._surface[:] = state["surface"]
         self._n[:] = state["n"]
         self._saved = None
+        self._pass_flags, self._repeat = None, False

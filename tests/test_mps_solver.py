@@ -191,3 +191,56 @@ def test_prescribed_water_entry_of_a_box():
     np.testing.assert_allclose(P.y[f.groups["box"].walls], s.points[:, 1] - speed * f.time)
     assert np.mean(fy[10:]) > 100.0
     assert f.probe()["leaked"] == 0
+
+
+def _box_entry(flags, mode="zero_pressure"):
+    """The box of test_prescribed_water_entry_of_a_box, 60 steps in (its bottom 2.5 cm under)."""
+    l0, speed = 0.01, 1.0
+    s = box_surface(0.145, 0.255, 0.205, 0.305, l0)
+    f = build_tank_scene(MPSOptions(spacing=l0, free_surface=mode, iteration_flags=flags),
+                         0.4, 0.45, [(0.0, 0.0, 0.4, 0.2)], wall_surfaces=[s])
+    vel = np.tile([0.0, -speed], (s.n_points, 1))
+    dt = 5e-4
+
+    def motion(depth):
+        return SurfaceMotion({"box": s.points + [0.0, -depth]}, {"box": vel})
+
+    for _ in range(60):
+        f.advance(dt, motion(speed * (f.time + dt)))
+    return f, motion, speed * (f.time + dt), dt
+
+
+@pytest.mark.parametrize("mode", ["zero_pressure", "conceptual"])
+def test_first_pass_flags_are_kept_by_the_re_iterations(mode):
+    """iteration_flags = "first_pass": an advance after restore() reuses the surface flags of the
+    step's first pass (the re-iteration of a coupling step), so moving the wall by 0.2 spacing
+    changes the loads but not the classification; "each_pass" reclassifies (the same motion
+    change flips flags). The repeat of the first motion is bitwise the first pass."""
+    results = {}
+    for flags in ("each_pass", "first_pass"):
+        f, motion, depth, dt = _box_entry(flags, mode)
+        f.save()
+        f.advance(dt, motion(depth))
+        first = f.fields()
+        f.restore()
+        f.advance(dt, motion(depth + 0.002))
+        moved = f.fields()
+        f.restore()
+        f.advance(dt, motion(depth))
+        again = f.fields()
+        for k in first:
+            np.testing.assert_array_equal(first[k], again[k])
+        results[flags] = (first, moved)
+        f.save()   # a new step classifies afresh
+        f.advance(dt, motion(depth + dt))
+        assert f.fields()["free_surface"].shape == first["free_surface"].shape
+    first, moved = results["each_pass"]
+    assert np.any(first["free_surface"] != moved["free_surface"])
+    first, moved = results["first_pass"]
+    np.testing.assert_array_equal(first["free_surface"], moved["free_surface"])
+    assert not np.array_equal(first["p"], moved["p"])
+
+
+def test_iteration_flags_must_be_a_known_policy():
+    with pytest.raises(ValueError, match="iteration_flags"):
+        MPSOptions(spacing=0.01, iteration_flags="never")

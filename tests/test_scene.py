@@ -4,6 +4,7 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from cosim.config import load_case
@@ -72,3 +73,28 @@ def test_the_last_steps_share_the_remainder():
     assert step_to_end(5e-4, 7e-4) == pytest.approx(3.5e-4)  # not 5e-4 then 2e-4
     assert step_to_end(5e-4, 3e-4) == 3e-4
     assert step_to_end(5e-4, 5e-4) == 5e-4
+
+
+@pytest.mark.parametrize("g", [0.0, 3.71])
+def test_case_gravity_reaches_the_water_and_the_body(tmp_path, g):
+    """case.gravity acts on both: a body in free flight above the water accelerates at -g
+    (v(t) = v0 - g (t - t_start), exact for Newmark's average acceleration under a constant
+    force); without gravity the still water does not move at all (the gravity-free entry of
+    docs/coupling.md)."""
+    from cosim.output import read_results
+    from cosim.runner import run_case
+
+    cfg = load_case("wedge_drop", ["fluid.spacing=0.02", "body.initial_gap=0.1",
+                                   "case.end_time=0.001", f"case.gravity={g}",
+                                   "output.snapshot_interval=0.0"])
+    scene = build_scene(cfg)
+    assert scene.fluid.options.gravity == g and scene.structure.gravity == g
+    run_case(cfg, out=tmp_path / "drop", quiet=True)
+    r = read_results(tmp_path / "drop" / "results.h5")
+    t, v = r["time"], r["body/velocity"]
+    t0 = -0.1 / 1.0  # t = 0 at keel contact: the start is gap / |v0| before it
+    flight = t < -0.07  # the keel still 0.07 m above the water, beyond the 3.1 l0 kernel
+    assert flight.sum() > 20 and np.max(np.abs(r["body/force"][flight])) < 1e-9
+    assert np.allclose(v[flight], -1.0 - g * (t[flight] - t0), rtol=0, atol=1e-9 * (1 + g))
+    if g == 0.0:
+        assert np.max(r["fluid/max_speed"][flight]) < 1e-6
