@@ -26,9 +26,10 @@ def describe_scene(cfg: CaseConfig) -> dict[str, Any]:
     outputs = ["time", "timing/wall"]
     if cfg.fluid is not None:
         f, tank = cfg.fluid, cfg.tank
-        n_fluid = round(_water_area(cfg) / f.spacing ** 2)
+        half = 0.5 if f.symmetry else 1.0   # the half domain: one side wall, half the floor
+        n_fluid = round(half * _water_area(cfg) / f.spacing ** 2)
         layers = 1 + f.n_dummy_layers
-        n_wall = round((2 * tank.height + tank.width) / f.spacing) * layers
+        n_wall = round(((2 - half) * tank.height + half * tank.width) / f.spacing) * layers
         scene["components"].append("fluid")
         u_scale = math.sqrt(2 * cfg.case.gravity * max([tank.water_depth] + [b.height for b in tank.water]))
         if cfg.body is not None:

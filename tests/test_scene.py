@@ -98,3 +98,14 @@ def test_case_gravity_reaches_the_water_and_the_body(tmp_path, g):
     assert np.allclose(v[flight], -1.0 - g * (t[flight] - t0), rtol=0, atol=1e-9 * (1 + g))
     if g == 0.0:
         assert np.max(r["fluid/max_speed"][flight]) < 1e-6
+
+
+def test_check_counts_the_half_domain():
+    """fluid.symmetry models half the water: `cosim check` estimates half the fluid particles,
+    within 3 % of what the scene builds (the wedge displaces a few)."""
+    cfg = load_case("wedge_entry_deep", ["fluid.spacing=0.02"])
+    full = describe_scene(load_case("wedge_entry_deep", ["fluid.spacing=0.02",
+                                                         "fluid.symmetry=false"]))
+    half = describe_scene(cfg)["fluid"]["particles_estimate"]["fluid"]
+    assert half == pytest.approx(full["fluid"]["particles_estimate"]["fluid"] / 2, abs=1)
+    assert build_scene(cfg).fluid.n_fluid == pytest.approx(half, rel=0.03)

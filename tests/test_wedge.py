@@ -106,6 +106,25 @@ def test_wedge_entry_coarse_force_against_mlm(tmp_path):
     assert m["force_slope_ratio_mlm"] > 0 and m["force_onset_time"] < 0.0
 
 
+
+def test_gravity_free_deep_entry_zero_pressure_is_near_mlm_conceptual_is_above(tmp_path):
+    """cases/wedge_entry_deep (no gravity, 3.2 m x 1.0 m water, half domain) at l0 = 0.01 m.
+    Measured (docs/coupling.md section 3.4): impulse / MLM 1.119 with the zero-pressure surface
+    (0.999 at 0.005 m, converging from above), 1.308 with the conceptual one (1.359, 1.383 at
+    0.005, 0.0025 m: the excess does not go away with l0). The bounds keep the measured values
+    with a few per cent to spare; they fail if the zero-pressure force leaves the neighbourhood
+    of MLM or the two conditions stop differing."""
+    ratio = {}
+    for fs in ("zero_pressure", "conceptual"):
+        cfg = load_case("wedge_entry_deep", ["fluid.spacing=0.01", f"fluid.free_surface='{fs}'"])
+        run_case(cfg, out=tmp_path / fs, quiet=True)
+        m = case_metrics(cfg, read_results(tmp_path / fs / "results.h5"))
+        assert m["force_ratio_mlm_no_buoyancy"] == m["force_ratio_mlm"]   # g = 0: no buoyancy
+        ratio[fs] = m["force_ratio_mlm"]
+    assert 1.05 < ratio["zero_pressure"] < 1.18, ratio
+    assert ratio["conceptual"] > ratio["zero_pressure"] + 0.12, ratio
+
+
 VARIANTS = {
     "aitken": ["coupling.acceleration='aitken'"],
     "iqn-ils": ["coupling.acceleration='iqn-ils'"],
