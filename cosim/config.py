@@ -85,6 +85,8 @@ class FluidSection:
                                   "divergence radius, in spacings")
     pair_repulsion: float = spec(0.0, unit="Pa", ge=0.0, doc="short-range pair repulsion inside "
                                  "one spacing, zero at l0 (docs/stability.md; 0: off)")
+    pair_repulsion_pressure: float = spec(0.0, ge=0.0, doc="pair repulsion's share of the local "
+                                          "pressure: P_s + k max(p_i, 0) (0: constant P_s)")
     density_relaxation_time: float = spec(0.0, unit="s", ge=0.0, doc="time scale of the density-"
                                           "error term of the PPE source (0: the step, Eq. 2.1.6)")
     wall_density_source: bool = spec(True, doc="density-error term of the PPE source on the wall "

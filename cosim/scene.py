@@ -386,6 +386,7 @@ def _fluid_options(cfg: CaseConfig):
                       gradient=f.gradient, gradient_repulsion=f.gradient_repulsion,
                       repulsion_wall_normal=f.repulsion_wall_normal,
                       gradient_radius=f.gradient_radius, pair_repulsion=f.pair_repulsion,
+                      pair_repulsion_pressure=f.pair_repulsion_pressure,
                       surface_head=f.surface_head,
                       density_relaxation_time=f.density_relaxation_time,
                       wall_density_source=f.wall_density_source, gravity=cfg.case.gravity,

@@ -49,6 +49,10 @@ class MPSOptions:
     pair_repulsion:   P_s, Pa: adds P_s d/n0 sum_{r_ij < l0} (l0/r_ij - 1) r_ij/r_ij^2 to every
                       fluid row's pressure gradient (a short-range pair repulsion, zero at and
                       beyond the spacing l0; 0 = off, the default)
+    pair_repulsion_pressure: k, dimensionless: the pair repulsion of particle i is
+                      P_s + k max(p_i, 0) (0 = the constant P_s, the default); k = 1 makes it
+                      follow the local pressure, strongest at the floor where the still tank's
+                      slow growth starts at H/100 (docs/stability.md section 0)
     density_relaxation_time: tau, s, of the density-error term of Eq. 2.1.6, alpha rho
                       (n0 - n)/(n0 dt max(dt, tau)); 0 (default) = Eq. 2.1.6 as printed (tau = dt).
                       Set to dt_max, a step shorter than dt_max (the CFL step of a fast wall, the
@@ -96,6 +100,7 @@ class MPSOptions:
     gradient_repulsion: float = 0.0
     repulsion_wall_normal: bool = False
     pair_repulsion: float = 0.0
+    pair_repulsion_pressure: float = 0.0
     surface_head: float = 0.0
     density_relaxation_time: float = 0.0
     wall_density_source: bool = True
@@ -123,6 +128,10 @@ class MPSOptions:
                 and 0.0 <= self.gradient_repulsion <= 1.0):
             raise ValueError("MPSOptions.gradient_repulsion must be in [0, 1], "
                              f"got {self.gradient_repulsion!r}")
+        if not (isinstance(self.pair_repulsion_pressure, (int, float))
+                and 0.0 <= self.pair_repulsion_pressure < math.inf):
+            raise ValueError("MPSOptions.pair_repulsion_pressure must be a finite number >= 0, "
+                             f"got {self.pair_repulsion_pressure!r}")
         if not (isinstance(self.pair_repulsion, (int, float)) and math.isfinite(self.pair_repulsion)
                 and self.pair_repulsion >= 0.0):
             raise ValueError("MPSOptions.pair_repulsion must be a finite number >= 0 (Pa), "

@@ -504,11 +504,11 @@ class MPSFluid:
             gx, gy = gradient(st, nb, dx, dy, r, P.p, pmin, self.re_grad, self.n0_grad, nf)
         else:
             gx, gy = self._corrected_gradient(st, nb, dx, dy, r, n, surface, dirichlet, pmin, sg)
-        if o.pair_repulsion > 0.0:
+        if o.pair_repulsion > 0.0 or o.pair_repulsion_pressure > 0.0:
             # short-range pair repulsion: P_s d/n0 sum_{r_ij < l0} (l0/r - 1) r_ij / r^2, zero at
             # and beyond the lattice spacing (no pre-stress, hydrostatics unchanged)
             zero = np.zeros(P.n)      # phi of every neighbour kind (dummies included)
-            ref = np.full(nf, -o.pair_repulsion)
+            ref = -(o.pair_repulsion + o.pair_repulsion_pressure * np.maximum(P.p[:nf], 0.0))
             ex, ey = gradient(st, nb, dx, dy, r, zero, ref, l0, self.n0_grad, nf)
             gx += ex
             gy += ey

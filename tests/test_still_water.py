@@ -72,7 +72,8 @@ def test_gradient_options_are_validated(field, value):
 
 
 @pytest.mark.parametrize("field, value", [("pair_repulsion", -1.0), ("pair_repulsion", np.inf),
-                                          ("surface_head", -0.1), ("surface_head", 2.5)])
+                                          ("surface_head", -0.1), ("surface_head", 2.5),
+                                          ("pair_repulsion_pressure", -0.5)])
 def test_still_water_options_are_validated(field, value):
     with pytest.raises(ValueError, match=field):
         MPSOptions(spacing=L0, **{field: value})
@@ -99,6 +100,20 @@ def test_surface_head_shifts_the_whole_field_by_rho_g_h_l0():
     np.testing.assert_allclose(P1.p[:P1.n_fluid][surface], c, rtol=1e-12)
 
 
+def _displaced_pair(**opts):
+    """One step of the H = 0.2 m tank at l0 = 0.02 m with two neighbours at ~0.1 m depth pushed
+    to 0.7 l0 apart; returns (fluid, left particle, right particle)."""
+    o = MPSOptions(spacing=0.02, free_surface="zero_pressure", gradient="corrected",
+                   shifting=False, **opts)
+    f = build_tank_scene(o, 0.4, 0.3, [(0.0, 0.0, 0.4, 0.2)])
+    P = f.particles
+    mid = int(np.argmin((P.x[:P.n_fluid] - 0.21) ** 2 + (P.y[:P.n_fluid] - 0.09) ** 2))
+    right = int(np.argmin((P.x[:P.n_fluid] - 0.23) ** 2 + (P.y[:P.n_fluid] - 0.09) ** 2))
+    P.x[right] -= 0.3 * 0.02             # now 0.7 l0 apart
+    f.advance(1e-4, None)
+    return f, mid, right
+
+
 def test_pair_repulsion_acts_only_inside_one_spacing():
     """On the initial lattice no pair is closer than l0: the pair term changes nothing but the
     fluid-floor pairs that the predictor's fall (g dt^2 = 1e-7 m) brings a hair inside l0. Two
@@ -113,18 +128,28 @@ def test_pair_repulsion_acts_only_inside_one_spacing():
     dv = np.abs(runs[0.0].particles.v - runs[3000.0].particles.v).max()
     assert dv < 1e-4 * G * 1e-4              # against the step's g dt
     for ps in (0.0, 3000.0):
-        o = MPSOptions(spacing=0.02, free_surface="zero_pressure", gradient="corrected",
-                       pair_repulsion=ps, shifting=False)
-        f = build_tank_scene(o, 0.4, 0.3, [(0.0, 0.0, 0.4, 0.2)])
+        f, mid, right = _displaced_pair(pair_repulsion=ps)
         P = f.particles
-        mid = int(np.argmin((P.x[:P.n_fluid] - 0.21) ** 2 + (P.y[:P.n_fluid] - 0.09) ** 2))
-        right = int(np.argmin((P.x[:P.n_fluid] - 0.23) ** 2 + (P.y[:P.n_fluid] - 0.09) ** 2))
-        P.x[right] -= 0.3 * 0.02             # now 0.7 l0 apart
-        f.advance(1e-4, None)
         runs[ps] = (P.u[mid], P.u[right])
     (u0m, u0r), (u1m, u1r) = runs[0.0], runs[3000.0]
     assert u1m - u0m < 0 and u1r - u0r > 0   # pushed apart, symmetrically
     assert (u1r - u0r) == pytest.approx(-(u1m - u0m), rel=0.2)
+
+
+
+def test_pressure_scaled_pair_repulsion_is_k_times_the_local_pressure():
+    """pair_repulsion_pressure k: particle i's pair repulsion is P_s + k max(p_i, 0). It is added
+    after the pressure solve, so the velocity change it makes is linear in k (k = 2 gives twice
+    k = 1 to round-off) and, for a pair pushed to 0.7 l0 at ~0.1 m depth, repulsive."""
+    du = {}
+    for k in (0.0, 1.0, 2.0):
+        f, mid, right = _displaced_pair(pair_repulsion_pressure=k)
+        P = f.particles
+        du[k] = np.array([P.u[mid], P.u[right]])
+        assert P.p[mid] > 0.5 * RHO * G * 0.1
+    d1, d2 = du[1.0] - du[0.0], du[2.0] - du[0.0]
+    assert d1[0] < 0 < d1[1]
+    np.testing.assert_allclose(d2, 2 * d1, rtol=1e-9)
 
 
 def _still(mode, t_end, **opts):
@@ -166,15 +191,13 @@ def test_short_still_water_run_stays_still_and_inside(mode, opts):
 ACCEPT = {"conceptual": {"gradient": "corrected", "gradient_repulsion": 0.3, "gradient_radius": 3.1,
                          "repulsion_wall_normal": True},
           "zero_pressure": {"gradient": "corrected", "pair_repulsion": 3000.0, "surface_head": 0.5,
-                            "shifting": False}}
+                            "shifting": False, "pair_repulsion_pressure": 1.0}}
 # the documented offset delta of each condition (the p = 0 level above the top particles, less
 # the l0/2 from the cell edge): conceptual l0/2 (its conceptual particles), zero_pressure 0 (its
 # surface head of l0/2 puts p = 0 at the cell edge)
 DELTA = {"conceptual": 0.5, "zero_pressure": 0.0}
 OPEN = pytest.mark.xfail(reason="issue 4 open for conceptual: still water starts moving at "
                                 "~1 s (docs/stability.md)", strict=False)
-LATE = pytest.mark.xfail(reason="issue 4: the zero-pressure set passes 0.05 m/s at 2.6 s at H/100 "
-                                "(docs/stability.md)", strict=False)
 
 
 def _check(r, mode):
@@ -188,8 +211,8 @@ def _check(r, mode):
 
 
 def test_zero_pressure_still_water_h50_3s():
-    """The issue's run at l0 = H/50 (measured: bottom -0.31 %, std 1.63 %, peak speed
-    0.014 m/s, surface spread 0.06 l0; ~2 min on 2 cores)."""
+    """The issue's run at l0 = H/50 (measured: bottom -0.69 %, std 1.66 %, peak speed
+    0.0097 m/s, surface spread 0.06 l0; ~2 min on 2 cores)."""
     _check(measure("zero_pressure", 0.01, 1.0, 0.5, 3.0, 1.0, **ACCEPT["zero_pressure"]),
            "zero_pressure")
 
@@ -197,8 +220,7 @@ def test_zero_pressure_still_water_h50_3s():
 @pytest.mark.slow
 @pytest.mark.parametrize("mode, per_depth", [
     pytest.param("conceptual", 25, marks=OPEN), pytest.param("conceptual", 50, marks=OPEN),
-    pytest.param("conceptual", 100, marks=OPEN), ("zero_pressure", 25),
-    pytest.param("zero_pressure", 100, marks=LATE)])
+    pytest.param("conceptual", 100, marks=OPEN), ("zero_pressure", 25), ("zero_pressure", 100)])
 def test_hydrostatic_tank_3s(mode, per_depth):
     _check(measure(mode, 0.5 / per_depth, 1.0, 0.5, 3.0, 1.0, **ACCEPT[mode]), mode)
 
