@@ -31,7 +31,8 @@ def describe_scene(cfg: CaseConfig) -> dict[str, Any]:
         layers = 1 + f.n_dummy_layers
         n_wall = round(((2 - half) * tank.height + half * tank.width) / f.spacing) * layers
         scene["components"].append("fluid")
-        u_scale = math.sqrt(2 * cfg.case.gravity * max([tank.water_depth] + [b.height for b in tank.water]))
+        column = max([tank.water_depth] + [b.height for b in tank.water])
+        u_scale = math.sqrt(2 * cfg.case.gravity * column)
         if cfg.body is not None:
             u_scale = max(u_scale, abs(cfg.body.initial_velocity))
         scene["fluid"] = {
