@@ -213,3 +213,33 @@ def test_rigid_scene_reports_the_arch_force_and_plot_window(tmp_path):
     assert (tmp_path / "plots" / "snapshots.png") in paths
     with pytest.raises(ValueError, match="window"):
         plot_runs([tmp_path / "run"], tmp_path / "bad", window=(1.0, 0.0, 0.0, 1.0))
+
+
+@pytest.mark.slow
+def test_modal_arch_converges_on_the_fe_arch_over_the_whole_drop(tmp_path):
+    """Soft 1 at l0 = 0.01 m to 0.4 s, modal against FE (40 elements), heave-acceleration RMS
+    difference / peak over the whole drop (issue 6; `python benchmarks/trimaran_modes.py`,
+    docs/trimaran_modes.md): 3 modes 4.08 %, 5 modes 2.14 %, 10 modes 1.42 %; with 3 modes
+    the arch rings 32 % less in air after the water leaves it (5.59 against 8.22 mm)."""
+    from cosim.output import read_results
+    from cosim.runner import run_case
+
+    res = {}
+    for name, sets in (("modal_3", []), ("modal_10", ["structure.n_modes=10"]),
+                       ("fe", ['structure.model="fe"'])):
+        out = tmp_path / name
+        summary = run_case(load_case("trimaran_soft1", sets + ["output.snapshot_interval=0.0"]),
+                           out=out, force=True, quiet=True)
+        assert summary["status"] == "completed"
+        res[name] = read_results(out / "results.h5")
+
+    def rms(a, b):
+        ab = np.interp(a["time"], b["time"], b["body/acceleration"])
+        return np.sqrt(np.mean((ab - a["body/acceleration"]) ** 2)) / np.abs(
+            a["body/acceleration"]).max()
+
+    assert rms(res["modal_10"], res["fe"]) < 0.03
+    assert rms(res["modal_3"], res["fe"]) > 2 * rms(res["modal_10"], res["fe"])
+    ring = {k: np.abs(r["arch/deflection"][r["time"] > 0.25]).max() for k, r in res.items()}
+    assert ring["modal_10"] == pytest.approx(ring["fe"], rel=0.05)
+    assert ring["modal_3"] < 0.85 * ring["fe"]

@@ -1,0 +1,111 @@
+"""Modal arches against the FE arch in the trimaran drop, as the number of modes grows.
+
+    python benchmarks/trimaran_modes.py [--case trimaran_soft1] [--modes 3,5,10] [--elements 40]
+
+Runs `cosim run CASE --set structure.n_modes=N` for each N and `--set structure.model="fe"`
+(n_elements from the case or --elements), one after the other, into runs/trimaran_modes/, and
+writes docs/trimaran_modes.md: for each modal run against the FE one, over the impact
+(0-0.2 s) and the whole run (0-0.4 s), the heave-acceleration RMS difference / the modal peak
+(as issue 6 asks it), the peak mid-span deflection, and the arch's ringing in air after the
+water has left it (largest |eta| over 0.25-0.4 s).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+from pathlib import Path
+
+import numpy as np
+
+from cosim.config import load_case
+from cosim.output import read_results
+from cosim.runner import run_case
+
+from common import machine
+
+ROOT = Path(__file__).resolve().parent.parent
+WINDOWS = (0.2, 0.4)          # s: the impact (the arches' wet period), the whole run
+RINGING = (0.25, 0.4)         # s: the arch in air, after the water has left it
+
+
+def rms_difference(a: dict, b: dict, t_max: float) -> float:
+    """RMS over a's steps with t <= t_max of (b - a) heave acceleration, b interpolated on a's
+    times (the CFL steps differ), divided by a's largest |acceleration| there."""
+    w = a["time"] <= t_max
+    ta, aa = a["time"][w], a["body/acceleration"][w]
+    ab = np.interp(ta, b["time"], b["body/acceleration"])
+    return float(np.sqrt(np.mean((ab - aa) ** 2)) / np.abs(aa).max())
+
+
+def peak_deflection(r: dict, t0: float, t1: float) -> float:
+    w = (r["time"] > t0) & (r["time"] <= t1)
+    return float(np.abs(r["arch/deflection"][w]).max())
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--case", default="trimaran_soft1")
+    parser.add_argument("--modes", default="3,5,10")
+    parser.add_argument("--elements", type=int, default=0, help="FE elements (0: the case's)")
+    parser.add_argument("--output", default=str(ROOT / "docs" / "trimaran_modes.md"))
+    args = parser.parse_args()
+    modes = [int(m) for m in args.modes.split(",")]
+    runs: dict[str, tuple[list[str], dict, dict]] = {}
+    specs = [(f"modal_{m}", [f"structure.n_modes={m}"]) for m in modes]
+    fe_sets = ['structure.model="fe"']
+    if args.elements:
+        fe_sets.append(f"structure.n_elements={args.elements}")
+    specs.append(("fe", fe_sets))
+    for name, sets in specs:
+        sets = sets + ["output.snapshot_interval=0.0"]
+        out = ROOT / "runs" / "trimaran_modes" / f"{args.case}_{name}"
+        summary = run_case(load_case(args.case, sets), out=out, force=True, quiet=True)
+        runs[name] = (sets, summary, read_results(out / "results.h5"))
+        print(f"{name}: {summary['status']} to t = {summary.get('end_time', float('nan'))}, "
+              f"{summary['wall_time_s']:.1f} s", flush=True)
+    fe = runs["fe"][2]
+    n_elements = load_case(args.case, fe_sets).structure.n_elements
+    end = min(float(r[2]["time"][-1]) for r in runs.values())
+    rows = ["| arch model | heave acc. RMS diff. / peak, 0-0.2 s | 0-0.4 s | peak mid-span "
+            "abs(eta) 0-0.2 s (mm) | FE/modal - 1 | ringing: max abs(eta) 0.25-0.4 s (mm) | "
+            "wall (s) |",
+            "|---|---|---|---|---|---|---|"]
+    for name, (_, summary, r) in runs.items():
+        label = f"FE, {n_elements} elements" if name == "fe" else f"modal, {name[6:]} modes"
+        d = peak_deflection(r, 0.0, WINDOWS[0])
+        ring = peak_deflection(r, *RINGING) if end >= RINGING[1] else float("nan")
+        if name == "fe":
+            cells = ["-", "-", f"{1e3 * d:.4f}", "-"]
+        else:
+            cells = [f"{100 * rms_difference(r, fe, WINDOWS[0]):.2f} %",
+                     f"{100 * rms_difference(r, fe, min(WINDOWS[1], end)):.2f} %",
+                     f"{1e3 * d:.4f}",
+                     f"{100 * (peak_deflection(fe, 0.0, WINDOWS[0]) / d - 1):+.2f} %"]
+        rows.append(f"| {label} | " + " | ".join(cells) + f" | {1e3 * ring:.2f} | "
+                    f"{summary['wall_time_s']:.0f} |")
+    if len(modes) > 1:
+        top = runs[f"modal_{max(modes)}"][2]
+        rows.append("")
+        rows.append(f"Against the {max(modes)}-mode run (heave acc. RMS diff. / peak, 0-0.2 s / "
+                    "0-0.4 s): " + "; ".join(
+                        f"{m} modes {100 * rms_difference(runs[f'modal_{m}'][2], top, 0.2):.2f} % "
+                        f"/ {100 * rms_difference(runs[f'modal_{m}'][2], top, min(0.4, end)):.2f} %"
+                        for m in modes if m != max(modes)))
+    text = "\n".join([
+        f"# Modal arches against the FE arch: {args.case}",
+        "",
+        f"`python benchmarks/trimaran_modes.py --case {args.case} --modes {args.modes}"
+        + (f" --elements {args.elements}" if args.elements else "") + "`, "
+        f"{datetime.date.today().isoformat()}, {machine()}; each run is `cosim run "
+        f"{args.case} --set ...` with the sets {', '.join(' '.join(s) for s, _, _ in runs.values())}.",
+        "",
+        *rows,
+        "",
+    ])
+    Path(args.output).write_text(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
