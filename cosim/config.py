@@ -95,8 +95,12 @@ class FluidSection:
                                 doc="coupling re-iterations of a step: classify the free surface "
                                     "and the Dirichlet walls afresh, or reuse the first pass's "
                                     "flags (a continuous load for the fixed point)")
-    surface_head: float = spec(0.0, ge=0.0, le=2.0, doc="zero_pressure: surface particles' "
-                               "pressure rho g h l0, h in spacings (0: p = 0)")
+    surface_head: float = spec(0.0, ge=0.0, le=2.0, doc="surface particles' pressure rho g h l0 "
+                               "in the momentum equation, h in spacings (0: off); zero_pressure: "
+                               "their Dirichlet value; conceptual (gradient = corrected): their "
+                               "value in the pressure gradient while calm (solved p within one "
+                               "head of it; their solved p from two heads away), the solved p "
+                               "stays in the PPE and the loads")
     max_leaked: int = spec(-1, ge=-1, doc="stop the run (exit 3) when more fluid particles than "
                            "this have leaked through walls or out of the tank (-1: only report)")
 

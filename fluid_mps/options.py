@@ -69,10 +69,18 @@ class MPSOptions:
                       continuous function of the wall motion within the step (a flag that
                       switches between passes is a jump no fixed-point iteration can converge
                       below; docs/trimaran.md)
-    surface_head:     "zero_pressure": the surface particles' Dirichlet pressure as a hydrostatic
-                      head in spacings, p = rho g surface_head l0 (0 = the original p = 0, the
-                      default; 0.5 puts the zero-pressure level half a spacing above the
-                      surface particles, at the edge of their cells, as "conceptual" does)
+    surface_head:     the surface particles' pressure in the momentum equation as a hydrostatic
+                      head in spacings, p = rho g surface_head l0 (0 = off, the default).
+                      "zero_pressure": it is their Dirichlet value (0 = the original p = 0; 0.5
+                      puts the zero-pressure level at the edge of their cells). "conceptual" (needs
+                      gradient = "corrected"): their pressure stays a PPE unknown (Eq. 2.1.8-2.1.9;
+                      loads, probes and outputs keep it), and the pressure gradient of every row
+                      takes the calm ones at the head instead (`pressure.surface_head_pressure`:
+                      solved p within one head of it; from two heads away the solved p and the
+                      stabilised surface row); 1.0 matches the conceptual field, whose
+                      zero-pressure conceptual particles sit one spacing above them (the still-water
+                      set of docs/stability.md section 0b: a calm surface particle's gradient then
+                      no longer feeds back on its own solved pressure)
     """
 
     spacing: float
@@ -139,6 +147,10 @@ class MPSOptions:
         if not (isinstance(self.surface_head, (int, float)) and 0.0 <= self.surface_head <= 2.0):
             raise ValueError("MPSOptions.surface_head must be in [0, 2] (spacings), "
                              f"got {self.surface_head!r}")
+        if self.surface_head > 0.0 and self.free_surface == "conceptual" \
+                and self.gradient != "corrected":
+            raise ValueError("MPSOptions.surface_head with free_surface = 'conceptual' acts on the "
+                             "corrected gradient: set gradient = 'corrected' (or surface_head = 0)")
         if not (isinstance(self.density_relaxation_time, (int, float))
                 and 0.0 <= self.density_relaxation_time < math.inf):
             raise ValueError("MPSOptions.density_relaxation_time must be a finite number >= 0 (s), "

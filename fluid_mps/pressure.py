@@ -56,6 +56,34 @@ def free_surface_flags(start, nbr, dx, dy, r, n, n0, beta, re, spacing, n_fluid,
     return flag
 
 
+HEAD_BAND = 1.0
+"""`surface_head_pressure`: a surface particle whose solved pressure is within HEAD_BAND heads of
+the head is taken at the head; from 2 HEAD_BAND heads away on, at its solved pressure."""
+
+
+def surface_head_pressure(p: np.ndarray, surface: np.ndarray, head: float,
+                          band: float = HEAD_BAND) -> tuple[np.ndarray, np.ndarray]:
+    """The conceptual surface particles' pressure in the momentum equation (`surface_head`).
+
+    p* = p_h + theta (p - p_h) on the surface rows (p_h = rho g h l0), other rows p* = p, with
+    theta = clip(|p - p_h| / (band p_h) - 1, 0, 1): a calm surface particle (its solved pressure
+    near the value a flat conceptual surface at rest gives it) carries the head, so its gradient
+    does not feed back on its own solved pressure; a dynamic one (a jet, an impact, a cavity
+    wall: |p - p_h| >= 2 band p_h) carries its solved pressure, and its row takes the paper's
+    stabilised form with weight theta (the caller blends).  p: all particles; surface: the
+    fluid rows' flags.  Returns (p*, theta over the surface rows).
+    """
+    out = p.copy()
+    nf = len(surface)
+    d = p[:nf][surface] - head
+    if head > 0.0:
+        theta = np.clip(np.abs(d) / (band * head) - 1.0, 0.0, 1.0)
+    else:
+        theta = np.ones(len(d))
+    out[:nf][surface] = head + theta * d
+    return out, theta
+
+
 @njit(cache=True)
 def alpha_coefficient(deviation, div, dt):
     """Eq. 2.1.7: alpha = |(n0-n)/n0| + dt |div u| if (n0-n) div u >= 0, else |(n0-n)/n0|."""

@@ -50,6 +50,7 @@ from .pressure import (
     pcg_ssor,
     ppe_rhs,
     ppe_source,
+    surface_head_pressure,
     walls_without_fluid,
 )
 from .sensors import Probe, probe_members, probe_pressures, wall_forces
@@ -573,6 +574,14 @@ class MPSFluid:
           through C_i's off-diagonal term, pushed the corner particles sideways;
         - conceptual condition: surface rows keep the stabilised form with p^ <= 0 (their
           support is completed by the zero-pressure conceptual particles, so no correction);
+          with surface_head h > 0 instead (`surface_head_pressure`), every row takes the calm
+          surface particles at p = rho g h l0 in the corrected gradient, their solved pressure
+          staying in the PPE: a surface particle that rises no longer sees its own solved
+          pressure drop (the conceptual deficit grows) and steepen its gradient, the feedback
+          that made the corrected surface rows shoot up; and a calm surface row takes the
+          corrected gradient, so no p_min pre-stress slides it over the row below. Dynamic
+          surface particles (solved p two heads or more from the head) keep their solved p and
+          the stabilised surface row, linearly in between (docs/stability.md);
         - gradient_repulsion k adds k (p_i - p^_i) d/n0 sum_j r_ij w / r^2, the repulsive part of
           the stabilised gradient, to the fluid rows; with repulsion_wall_normal only the
           wall-normal component of r_ij counts for wall and dummy neighbours (the tangential
@@ -585,7 +594,13 @@ class MPSFluid:
         skip = np.zeros(P.n, np.bool_)
         skip[nf:na] = dirichlet[nf:] | (n[nf:] < o.surface_beta * self.n0_grad)
         skip[na:] = skip[P.parent[na:]]
-        gx, gy = corrected_gradient(st, nb, dx, dy, r, P.p, skip, self.re_grad, self.n0_grad,
+        p, theta = P.p, None
+        if o.free_surface == "conceptual" and o.surface_head > 0.0:
+            # surface particles in the gradient: at the head while calm, at their solved
+            # pressure when dynamic (their solved p stays in the PPE, the loads and the outputs)
+            p, theta = surface_head_pressure(P.p, surface[:nf],
+                                             o.density * o.gravity * o.surface_head * o.spacing)
+        gx, gy = corrected_gradient(st, nb, dx, dy, r, p, skip, self.re_grad, self.n0_grad,
                                     nf, 0.25)
         if o.gradient_repulsion > 0.0 or o.free_surface == "conceptual":
             hx, hy = gradient(st, nb, dx, dy, r, P.p, pmin, self.re_grad, self.n0_grad, nf)
@@ -603,8 +618,12 @@ class MPSFluid:
                 gy += o.gradient_repulsion * (hy - py)
             if o.free_surface == "conceptual":
                 s = surface[:nf]
-                gx[s] = hx[s]
-                gy[s] = hy[s]
+                if theta is None:
+                    gx[s] = hx[s]
+                    gy[s] = hy[s]
+                else:   # calm: the corrected gradient with the head; dynamic: stabilised
+                    gx[s] = (1.0 - theta) * gx[s] + theta * hx[s]
+                    gy[s] = (1.0 - theta) * gy[s] + theta * hy[s]
         return gx, gy
 
     def _where(self, i: int) -> str:

@@ -1,13 +1,15 @@
 """Still water stays still (issue 4): the corrected gradient, short still-water runs (default),
-the H/50 acceptance run of `zero_pressure` (default) and the issue's other acceptance runs
-(`python -m pytest -m slow tests/test_still_water.py`).
+the H/50 acceptance runs of both free-surface conditions (default) and the issue's other
+acceptance runs (`python -m pytest -m slow tests/test_still_water.py`).
 
 The acceptance runs are the issue's targets (tank 1.0 m, H = 0.5 m, from rest, to 3 s; bottom
 probe within 1 % of rho g (H + delta - y_probe), std < 3 % of rho g H, u_max < 0.05 m/s, surface
-flat within l0, no particle through a wall). `zero_pressure` with the still-water set (corrected
-gradient, pair repulsion, surface head, no shifting; docs/stability.md) meets them at H/25 and
-H/50 (3 s and 10 s), not yet at H/100 (the speed); `conceptual` does not yet (those runs are
-xfail, non-strict: an xpass means the method got there).
+flat within l0, no particle through a wall), each condition with its still-water set
+(docs/stability.md): `zero_pressure` (corrected gradient, pair repulsion growing with the
+pressure, surface head 0.5, no shifting; cases/still_water.toml) and `conceptual` (the paper's
+PPE; corrected gradient, pair repulsion growing with the pressure, an artificial viscosity of
+1e-4 m^2/s, calm surface particles at a head of one spacing in the gradient, no shifting;
+cases/still_water_conceptual.toml).
 """
 
 import sys
@@ -20,6 +22,7 @@ from fluid_mps.builder import build_tank_scene
 from fluid_mps.neighbors import neighbor_list
 from fluid_mps.operators import corrected_gradient, lattice_constants
 from fluid_mps.options import MPSOptions
+from fluid_mps.pressure import surface_head_pressure
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 
@@ -77,6 +80,36 @@ def test_gradient_options_are_validated(field, value):
 def test_still_water_options_are_validated(field, value):
     with pytest.raises(ValueError, match=field):
         MPSOptions(spacing=L0, **{field: value})
+
+
+def test_conceptual_surface_head_needs_the_corrected_gradient():
+    with pytest.raises(ValueError, match="surface_head.*gradient = 'corrected'"):
+        MPSOptions(spacing=L0, free_surface="conceptual", surface_head=1.0)
+    MPSOptions(spacing=L0, free_surface="conceptual", surface_head=1.0, gradient="corrected")
+
+
+def test_conceptual_surface_head_is_the_head_when_calm_and_the_solved_pressure_when_dynamic():
+    """surface_head_pressure: theta = clip(|p - p_h| / p_h - 1, 0, 1), p* = p_h + theta (p - p_h)
+    on the surface rows, continuous; rows off the surface and the walls keep p; g = 0 (p_h = 0)
+    leaves every particle at its solved pressure (the paper's condition)."""
+    head = RHO * G * L0
+    dev = np.array([0.0, 0.5, -0.99, 1.0, 1.5, -1.5, 2.0, 5.0, -3.0]) * head
+    p = np.concatenate([head + dev, [7.0, 8.0], [9.0]])       # 9 surface, 2 interior, 1 wall
+    surface = np.array([True] * 9 + [False, False])
+    out, theta = surface_head_pressure(p, surface, head)
+    np.testing.assert_allclose(theta, [0, 0, 0, 0, 0.5, 0.5, 1, 1, 1], atol=1e-12)
+    np.testing.assert_allclose(out[:9], head + theta * dev, rtol=1e-12)
+    np.testing.assert_allclose(out[:4], head, rtol=1e-12)        # calm: the head
+    np.testing.assert_allclose(out[6:9], p[6:9], rtol=1e-14)     # dynamic: the solved pressure
+    np.testing.assert_array_equal(out[9:], p[9:])
+    eps = 1e-9 * head                                            # continuous at both band edges
+    for edge in (1.0, 2.0):
+        lo, _ = surface_head_pressure(np.array([head * (1 + edge) - eps]), np.array([True]), head)
+        hi, _ = surface_head_pressure(np.array([head * (1 + edge) + eps]), np.array([True]), head)
+        assert abs(hi[0] - lo[0]) < 1e-6 * head
+    out0, theta0 = surface_head_pressure(p, surface, 0.0)
+    np.testing.assert_array_equal(out0, p)
+    np.testing.assert_array_equal(theta0, 1.0)
 
 
 def test_surface_head_shifts_the_whole_field_by_rho_g_h_l0():
@@ -172,6 +205,8 @@ def _still(mode, t_end, **opts):
     ("conceptual", {"gradient": "corrected", "gradient_repulsion": 0.3}),
     ("zero_pressure", {"gradient": "corrected", "pair_repulsion": 3000.0, "surface_head": 0.5,
                        "shifting": False}),
+    ("conceptual", {"gradient": "corrected", "pair_repulsion": 3000.0, "surface_head": 1.0,
+                    "shifting": False, "pair_repulsion_pressure": 1.0, "viscosity": 1e-4}),
     # (zero_pressure with the corrected gradient alone reaches 0.062 m/s here)
 ])
 def test_short_still_water_run_stays_still_and_inside(mode, opts):
@@ -188,16 +223,14 @@ def test_short_still_water_run_stays_still_and_inside(mode, opts):
 # ---- the issue's acceptance runs ----
 
 # the best settings measured for each condition (docs/stability.md)
-ACCEPT = {"conceptual": {"gradient": "corrected", "gradient_repulsion": 0.3, "gradient_radius": 3.1,
-                         "repulsion_wall_normal": True},
+ACCEPT = {"conceptual": {"gradient": "corrected", "pair_repulsion": 3000.0, "surface_head": 1.0,
+                         "shifting": False, "pair_repulsion_pressure": 1.0, "viscosity": 1e-4},
           "zero_pressure": {"gradient": "corrected", "pair_repulsion": 3000.0, "surface_head": 0.5,
                             "shifting": False, "pair_repulsion_pressure": 1.0}}
 # the documented offset delta of each condition (the p = 0 level above the top particles, less
 # the l0/2 from the cell edge): conceptual l0/2 (its conceptual particles), zero_pressure 0 (its
 # surface head of l0/2 puts p = 0 at the cell edge)
 DELTA = {"conceptual": 0.5, "zero_pressure": 0.0}
-OPEN = pytest.mark.xfail(reason="issue 4 open for conceptual: still water starts moving at "
-                                "~1 s (docs/stability.md)", strict=False)
 
 
 def _check(r, mode):
@@ -217,15 +250,21 @@ def test_zero_pressure_still_water_h50_3s():
            "zero_pressure")
 
 
+def test_conceptual_still_water_h50_3s():
+    """The issue's run at l0 = H/50 with the conceptual still-water set (measured: bottom
+    -0.61 % against delta = l0/2, std 0.03 %, peak speed 0.0047 m/s, surface spread 0.05 l0;
+    ~2 min on 2 cores)."""
+    _check(measure("conceptual", 0.01, 1.0, 0.5, 3.0, 1.0, **ACCEPT["conceptual"]), "conceptual")
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("mode, per_depth", [
-    pytest.param("conceptual", 25, marks=OPEN), pytest.param("conceptual", 50, marks=OPEN),
-    pytest.param("conceptual", 100, marks=OPEN), ("zero_pressure", 25), ("zero_pressure", 100)])
+@pytest.mark.parametrize("mode, per_depth", [("conceptual", 25), ("conceptual", 100),
+                                             ("zero_pressure", 25), ("zero_pressure", 100)])
 def test_hydrostatic_tank_3s(mode, per_depth):
     _check(measure(mode, 0.5 / per_depth, 1.0, 0.5, 3.0, 1.0, **ACCEPT[mode]), mode)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("mode", [pytest.param("conceptual", marks=OPEN), "zero_pressure"])
+@pytest.mark.parametrize("mode", ["conceptual", "zero_pressure"])
 def test_hydrostatic_tank_10s(mode):
     _check(measure(mode, 0.01, 1.0, 0.5, 10.0, 1.0, **ACCEPT[mode]), mode)
