@@ -6,6 +6,8 @@ import os
 import platform
 from pathlib import Path
 
+import numpy as np
+
 from cosim.config import parse_value
 
 
@@ -29,3 +31,13 @@ def parse_options(items: list[str]) -> dict:
         key, _, value = item.partition("=")
         out[key.strip()] = parse_value(value.strip())
     return out
+
+
+def acceleration_rms_difference(a: dict, b: dict, t_max: float) -> float:
+    """RMS over a's steps with t <= t_max of (b - a) heave acceleration, b interpolated on a's
+    times (CFL steps differ between runs), divided by a's largest |acceleration| there: the
+    modal-against-FE measure of issue 6. a, b: results dicts (cosim.output.read_results)."""
+    w = a["time"] <= t_max
+    ta, aa = a["time"][w], a["body/acceleration"][w]
+    ab = np.interp(ta, b["time"], b["body/acceleration"])
+    return float(np.sqrt(np.mean((ab - aa) ** 2)) / np.abs(aa).max())

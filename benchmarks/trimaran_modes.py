@@ -22,25 +22,24 @@ from cosim.config import load_case
 from cosim.output import read_results
 from cosim.runner import run_case
 
-from common import machine
+from common import acceleration_rms_difference, machine
 
 ROOT = Path(__file__).resolve().parent.parent
 WINDOWS = (0.2, 0.4)          # s: the impact (the arches' wet period), the whole run
 RINGING = (0.25, 0.4)         # s: the arch in air, after the water has left it
 
 
-def rms_difference(a: dict, b: dict, t_max: float) -> float:
-    """RMS over a's steps with t <= t_max of (b - a) heave acceleration, b interpolated on a's
-    times (the CFL steps differ), divided by a's largest |acceleration| there."""
-    w = a["time"] <= t_max
-    ta, aa = a["time"][w], a["body/acceleration"][w]
-    ab = np.interp(ta, b["time"], b["body/acceleration"])
-    return float(np.sqrt(np.mean((ab - aa) ** 2)) / np.abs(aa).max())
-
-
 def peak_deflection(r: dict, t0: float, t1: float) -> float:
     w = (r["time"] > t0) & (r["time"] <= t1)
     return float(np.abs(r["arch/deflection"][w]).max())
+
+
+def suction(r: dict) -> tuple[float, float]:
+    """(t, force) of the most negative arch force over 0.1-0.2 s: the suction lobe that ends the
+    arches' wet period."""
+    w = (r["time"] > 0.1) & (r["time"] <= WINDOWS[0])
+    k = int(np.argmin(r["arch/force"][w]))
+    return float(r["time"][w][k]), float(r["arch/force"][w][k])
 
 
 def main() -> None:
@@ -68,9 +67,9 @@ def main() -> None:
     n_elements = load_case(args.case, fe_sets).structure.n_elements
     end = min(float(r[2]["time"][-1]) for r in runs.values())
     rows = ["| arch model | heave acc. RMS diff. / peak, 0-0.2 s | 0-0.4 s | peak mid-span "
-            "abs(eta) 0-0.2 s (mm) | FE/modal - 1 | ringing: max abs(eta) 0.25-0.4 s (mm) | "
-            "wall (s) |",
-            "|---|---|---|---|---|---|---|"]
+            "abs(eta) 0-0.2 s (mm) | FE/modal - 1 | suction: min arch force 0.1-0.2 s (N/m) at t "
+            "| ringing: max abs(eta) 0.25-0.4 s (mm) | wall (s) |",
+            "|---|---|---|---|---|---|---|---|"]
     for name, (_, summary, r) in runs.items():
         label = f"FE, {n_elements} elements" if name == "fe" else f"modal, {name[6:]} modes"
         d = peak_deflection(r, 0.0, WINDOWS[0])
@@ -78,20 +77,28 @@ def main() -> None:
         if name == "fe":
             cells = ["-", "-", f"{1e3 * d:.4f}", "-"]
         else:
-            cells = [f"{100 * rms_difference(r, fe, WINDOWS[0]):.2f} %",
-                     f"{100 * rms_difference(r, fe, min(WINDOWS[1], end)):.2f} %",
+            cells = [f"{100 * acceleration_rms_difference(r, fe, WINDOWS[0]):.2f} %",
+                     f"{100 * acceleration_rms_difference(r, fe, min(WINDOWS[1], end)):.2f} %",
                      f"{1e3 * d:.4f}",
                      f"{100 * (peak_deflection(fe, 0.0, WINDOWS[0]) / d - 1):+.2f} %"]
-        rows.append(f"| {label} | " + " | ".join(cells) + f" | {1e3 * ring:.2f} | "
-                    f"{summary['wall_time_s']:.0f} |")
+        t_s, f_s = suction(r)
+        rows.append(f"| {label} | " + " | ".join(cells) + f" | {f_s:.1f} at {t_s:.4f} | "
+                    f"{1e3 * ring:.2f} | {summary['wall_time_s']:.0f} |")
     if len(modes) > 1:
         top = runs[f"modal_{max(modes)}"][2]
-        rows.append("")
-        rows.append(f"Against the {max(modes)}-mode run (heave acc. RMS diff. / peak, 0-0.2 s / "
-                    "0-0.4 s): " + "; ".join(
-                        f"{m} modes {100 * rms_difference(runs[f'modal_{m}'][2], top, 0.2):.2f} % "
-                        f"/ {100 * rms_difference(runs[f'modal_{m}'][2], top, min(0.4, end)):.2f} %"
-                        for m in modes if m != max(modes)))
+        parts = []
+        for m in modes:
+            if m != max(modes):
+                r = runs[f"modal_{m}"][2]
+                parts.append(f"{m} modes {100 * acceleration_rms_difference(r, top, 0.2):.2f} % / "
+                             f"{100 * acceleration_rms_difference(r, top, min(0.4, end)):.2f} %")
+        rows += ["", f"Against the {max(modes)}-mode run (heave acc. RMS diff. / peak, 0-0.2 s / "
+                 "0-0.4 s): " + "; ".join(parts) + "."]
+        q = np.abs(top["arch/modal"][(top["time"] > 0.07) & (top["time"] <= WINDOWS[0])])
+        rows += ["", f"Modal coordinates of the {max(modes)}-mode run over the wet period "
+                 "(0.07-0.2 s), max |q_k| / max |q_1|: " + ", ".join(
+                     f"q_{k + 1} {q[:, k].max() / q[:, 0].max():.2e}" for k in range(1, q.shape[1]))
+                 + "."]
     text = "\n".join([
         f"# Modal arches against the FE arch: {args.case}",
         "",

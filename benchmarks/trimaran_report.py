@@ -26,6 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
+from common import acceleration_rms_difference  # benchmarks/ is on sys.path when run
+
 ROOT = Path(__file__).resolve().parent.parent
 RUNS = ROOT / "runs" / "trimaran_report"
 DOC = ROOT / "docs" / "trimaran.md"
@@ -227,10 +229,8 @@ def compare_models(modal: str, fe: str, t_max: float = IMPACT_WINDOW) -> dict:
     wm, wf = rm["time"] <= t_end, rf["time"] <= t_end
     dm = np.abs(rm["arch/deflection"][wm]).max()
     df = np.abs(rf["arch/deflection"][wf]).max()
-    tm = rm["time"][wm]
     am = rm["body/acceleration"][wm]
-    af = np.interp(tm, rf["time"], rf["body/acceleration"])
-    rms = float(np.sqrt(np.mean((af - am) ** 2)) / np.abs(am).max())
+    rms = acceleration_rms_difference(rm, rf, t_end)
     return {"peak_deflection_modal": float(dm), "peak_deflection_fe": float(df),
             "deflection_rel": float(df / dm - 1), "acc_rms_rel": rms, "same_time_grid": same_t,
             "peak_acc_modal": float(am.max()), "peak_acc_fe": float(rf["body/acceleration"][wf].max()),
