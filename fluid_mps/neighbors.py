@@ -74,12 +74,14 @@ def build_cells(x, y, xmin, ymin, cell, ncx, ncy):
 
 @njit(cache=True)
 def _scan_cells(i, qx, qy, mirror_x, image, cell_start, order, xs, ys, cid_q, ncx, ncy,
-                r2max, cap, base, k, buf_j, buf_d2, buf_s, plane_tol):
-    """Candidates j in the 3 x 3 cells around cell cid_q within the radius of row i at (qx, qy)
-    (image = True: j's image (2 mirror_x - x_j, y_j) against the row's position). Returns the
-    new slot count k, or -1 if the row overflows cap."""
+                r2max, r_min, end, q, nbr, dxs, dys, rs, sgn, plane_tol):
+    """Append to the CSR arrays, from slot q, the candidates j in the 3 x 3 cells around cell
+    cid_q within the radius of row i at (qx, qy) (image = True: j's image
+    (2 mirror_x - x_j, y_j) against the row's position). Returns the next free slot, or -1 if
+    the arrays (`end` slots) are full."""
     cx = cid_q % ncx
     cy = cid_q // ncx
+    s = -1.0 if image else 1.0
     for gy in range(max(cy - 1, 0), min(cy + 2, ncy)):
         row = gy * ncx
         m0 = cell_start[row + max(cx - 1, 0)]
@@ -96,66 +98,54 @@ def _scan_cells(i, qx, qy, mirror_x, image, cell_start, order, xs, ys, cid_q, nc
             if d2 < r2max:
                 j = order[m]
                 if image or j != i:
-                    if k == cap:
+                    if q == end:
                         return -1
-                    buf_j[base + k] = j
-                    buf_d2[base + k] = d2
-                    buf_s[base + k] = -1.0 if image else 1.0
-                    k += 1
-    return k
+                    nbr[q] = j
+                    dxs[q] = ddx
+                    dys[q] = ddy
+                    rs[q] = max(np.sqrt(d2), r_min)
+                    sgn[q] = s
+                    q += 1
+    return q
 
 
 @njit(cache=True)
-def _neighbor_csr(x, y, n_rows, cell_start, order, cid, ncx, ncy, radius, r_min, cap,
-                  xs, ys, buf_j, buf_d2, buf_s, count, nbr, dxs, dys, rs, sgn, mirror_x,
-                  xmin, ymin, plane_tol):
+def _neighbor_csr(x, y, n_rows, cell_start, order, cid, ncx, ncy, radius, r_min, xs, ys,
+                  count, nbr, dxs, dys, rs, sgn, mirror_x, xmin, ymin, plane_tol):
     """One pass over the 3 x 3 cells around each row (and, next to a symmetry plane, around
-    the row's mirror point for the images), into `cap` buffer slots per row, then compaction
-    into the CSR arrays (all preallocated by the caller and reused every step).
+    the row's mirror point for the images), appending each row's neighbours to the CSR arrays
+    (preallocated by the caller and reused every step).
 
     Coordinates are gathered in cell order first, so the candidate scan reads memory in
-    sequence. mirror_x = NaN: no symmetry plane. Returns the number of pairs, or -1 if a row
-    had more than cap neighbours.
+    sequence. mirror_x = NaN: no symmetry plane. Returns the number of pairs, or -1 if the
+    arrays are too small.
     """
     r2max = radius * radius
     n = x.size
+    end = nbr.size
     mirrored = not np.isnan(mirror_x)
     for m in range(n):
         xs[m] = x[order[m]]
         ys[m] = y[order[m]]
     count[0] = 0
+    q = 0
     for i in range(n_rows):
-        base = i * cap
-        k = _scan_cells(i, x[i], y[i], mirror_x, False, cell_start, order, xs, ys,
-                        cid[i], ncx, ncy, r2max, cap, base, 0, buf_j, buf_d2, buf_s, plane_tol)
-        if k < 0:
+        q = _scan_cells(i, x[i], y[i], mirror_x, False, cell_start, order, xs, ys, cid[i], ncx,
+                        ncy, r2max, r_min, end, q, nbr, dxs, dys, rs, sgn, plane_tol)
+        if q < 0:
             return -1
         if mirrored and x[i] - mirror_x < radius:
             # images j' within the radius of i  <=>  real j within the radius of i's image
             mx = 2.0 * mirror_x - x[i]
             cx = min(max(int((mx - xmin) / radius), 0), ncx - 1)
             cy = min(max(int((y[i] - ymin) / radius), 0), ncy - 1)
-            k = _scan_cells(i, x[i], y[i], mirror_x, True, cell_start, order, xs, ys,
-                            cy * ncx + cx, ncx, ncy, r2max, cap, base, k, buf_j, buf_d2, buf_s,
-                            plane_tol)
-            if k < 0:
+            q = _scan_cells(i, x[i], y[i], mirror_x, True, cell_start, order, xs, ys,
+                            cy * ncx + cx, ncx, ncy, r2max, r_min, end, q, nbr, dxs, dys, rs,
+                            sgn, plane_tol)
+            if q < 0:
                 return -1
-        count[i + 1] = k
-    for i in range(n_rows):
-        count[i + 1] += count[i]
-    for i in range(n_rows):
-        base = i * cap
-        q = count[i]
-        for k in range(count[i + 1] - count[i]):
-            j = buf_j[base + k]
-            s = buf_s[base + k]
-            nbr[q] = j
-            dxs[q] = (x[j] if s > 0.0 else 2.0 * mirror_x - x[j]) - x[i]
-            dys[q] = y[j] - y[i]
-            rs[q] = max(np.sqrt(buf_d2[base + k]), r_min)
-            sgn[q] = s
-            q += 1
-    return count[n_rows]
+        count[i + 1] = q
+    return q
 
 
 class NeighborSearch:
@@ -174,9 +164,6 @@ class NeighborSearch:
     def _allocate(self, n: int, n_rows: int) -> None:
         c = self.cap
         self._xs, self._ys = np.empty(n), np.empty(n)
-        self._buf_j = np.empty(n_rows * c, np.int64)
-        self._buf_d2 = np.empty(n_rows * c)
-        self._buf_s = np.empty(n_rows * c)
         self._sgn = np.empty(n_rows * c)
         self._count = np.zeros(n_rows + 1, np.int64)
         self._nbr = np.empty(n_rows * c, np.int64)
@@ -197,8 +184,7 @@ class NeighborSearch:
             if self._size != (len(x), n_rows):
                 self._allocate(len(x), n_rows)
             total = _neighbor_csr(x, y, n_rows, cell_start, order, cid, ncx, ncy, self.radius,
-                                  self.r_min, self.cap, self._xs, self._ys, self._buf_j,
-                                  self._buf_d2, self._buf_s, self._count, self._nbr, self._dx,
+                                  self.r_min, self._xs, self._ys, self._count, self._nbr, self._dx,
                                   self._dy, self._r, self._sgn, self.mirror_x, xmin, ymin,
                                   1e-9 * self.radius)
             if total >= 0:

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from fluid_mps.neighbors import neighbor_list
+from fluid_mps.neighbors import NeighborSearch, neighbor_list
 from fluid_mps.operators import divergence, gradient, laplacian, lattice_constants, number_density
 from reference_kernels import (
     brute_force_pairs,
@@ -53,6 +53,21 @@ def test_number_density_of_lattice_centre_is_n0(re):
 def test_neighbor_list_matches_brute_force():
     x, y = lattice(12, jitter=0.3, seed=3)
     nl = neighbor_list(x, y, 100, 3.1 * L0, 1e-6, (x.min(), y.min(), x.max(), y.max()))
+    got = {(i, int(j)) for i in range(100) for j in nl.nbr[nl.start[i]:nl.start[i + 1]]}
+    assert got == brute_force_pairs(x, y, 100, 3.1 * L0)
+
+
+def test_neighbor_search_grows_its_arrays_and_keeps_the_list():
+    # 2 slots a row hold far fewer than the ~30 pairs a row has at 3.1 l0: the search must
+    # grow its arrays and return the same list as a search that never had to
+    x, y = lattice(12, jitter=0.3, seed=4)
+    box = (x.min(), y.min(), x.max(), y.max())
+    small = NeighborSearch(3.1 * L0, 1e-6, box, cap=2)
+    nl = small(x, y, 100)
+    assert small.cap > 2
+    ref = neighbor_list(x, y, 100, 3.1 * L0, 1e-6, box)
+    for name in ("start", "nbr", "dx", "dy", "r", "sign"):
+        np.testing.assert_array_equal(getattr(nl, name), getattr(ref, name))
     got = {(i, int(j)) for i in range(100) for j in nl.nbr[nl.start[i]:nl.start[i + 1]]}
     assert got == brute_force_pairs(x, y, 100, 3.1 * L0)
 

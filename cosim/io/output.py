@@ -76,6 +76,17 @@ SUMMARY_KEYS = (
 _CHUNK_BYTES = 64 * 1024
 
 
+def _write_row(did: h5py.h5d.DatasetID, dtype: np.dtype, n: int, value: np.ndarray) -> None:
+    """Grow a dataset to n rows and write value as row n - 1, through h5py's low-level calls
+    (a third of the time of the high-level resize and setitem, docs/benchmarks.md)."""
+    shape = value.shape
+    did.set_extent((n, *shape))
+    file_space = did.get_space()
+    file_space.select_hyperslab((n - 1, *(0,) * len(shape)), (1, *shape))
+    row = np.ascontiguousarray(value, dtype=dtype).reshape(1, *shape)
+    did.write(h5py.h5s.create_simple((1, *shape)), file_space, row)
+
+
 class ResultsWriter:
     """Appends one row per committed step to results.h5.
 
@@ -101,6 +112,7 @@ class ResultsWriter:
         self._file.attrs["config"] = config_text
         self._file.attrs["cosim_version"] = version
         self._datasets: dict[str, h5py.Dataset] = {}
+        self._layout: dict[str, tuple[tuple[int, ...], np.dtype]] = {}  # row shape, dtype
         self._rows = 0
         self._file.flush()
 
@@ -121,10 +133,12 @@ class ResultsWriter:
         self._units = {**UNITS, **(units or {})}
         self._file = h5py.File(self.path, "r+")
         self._datasets = {}
+        self._layout = {}
 
         def collect(name: str, obj: h5py.HLObject) -> None:
             if isinstance(obj, h5py.Dataset):
                 self._datasets[name] = obj
+                self._layout[name] = (obj.shape[1:], obj.dtype)
 
         self._file.visititems(collect)
         lengths = {name: ds.shape[0] for name, ds in self._datasets.items()}
@@ -167,9 +181,7 @@ class ResultsWriter:
                 self._create(key, value)
         n = self._rows + 1
         for key, value in values.items():
-            ds = self._datasets[key]
-            ds.resize(n, axis=0)
-            ds[n - 1] = value
+            _write_row(self._datasets[key].id, self._layout[key][1], n, value)
         self._rows = n
         self._file.flush()
 
@@ -205,11 +217,11 @@ class ResultsWriter:
             if value.dtype.kind not in "biuf":
                 raise ValueError(f"{key!r}: values must be numeric, got dtype {value.dtype}")
             if key in self._datasets:
-                ds = self._datasets[key]
-                if value.shape != ds.shape[1:]:
+                shape, dtype = self._layout[key]
+                if value.shape != shape:
                     raise ValueError(f"{key!r}: shape {value.shape} differs from the shape "
-                                     f"{ds.shape[1:]} of earlier rows")
-                if ds.dtype.kind == "i" and value.dtype.kind == "f":
+                                     f"{shape} of earlier rows")
+                if dtype.kind == "i" and value.dtype.kind == "f":
                     raise ValueError(f"{key!r}: float value for an integer dataset")
             elif unit_of(key, self._units) is None:
                 raise ValueError(f"{key!r}: no SI units known; pass units={{{key!r}: ...}}")
@@ -227,6 +239,7 @@ class ResultsWriter:
         )
         ds.attrs["units"] = unit_of(key, self._units)
         self._datasets[key] = ds
+        self._layout[key] = (value.shape, ds.dtype)
 
 
 def _refuse_if_in_use(path: Path) -> None:
