@@ -8,6 +8,11 @@ surface flags), assembly (PPE source and matrix), solve (PCG), correct (pressure
 corrector), shifting, rest (collisions, wall penetration, checks, bookkeeping).
 
     python benchmarks/bench_mps.py [--resolution 60] [--steps 300] [--warmup 50]
+        [--solver multigrid|ssor]                     # one scene: JSON on stdout
+    python benchmarks/bench_mps.py --scaling [--out runs/bench_mps]
+        # cost per step against N (a/30, a/60, a/120, a/240: 2.6k-155k particles), both
+        # pressure solvers, each run in its own process for its peak memory; prints the table
+        # with the log-log slopes and writes OUT/scaling.md and OUT/scaling.json
     python benchmarks/bench_mps.py --pysph-case      # a/50 to T = 3.145 (PySPH's ~31 s case)
 """
 
@@ -35,11 +40,24 @@ def scene(resolution: int, **opts):
                             [(0.0, 0.0, A, 2 * A)])
 
 
-def bench(resolution: int, steps: int, warmup: int, **opts) -> dict:
+def _rss_mb() -> tuple[float, float]:
+    """(resident, peak resident) memory of this process, MB."""
+    import resource
+    with open("/proc/self/statm") as fh:
+        pages = int(fh.read().split()[1])
+    return pages * os.sysconf("SC_PAGE_SIZE") / 2**20, \
+        resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def bench(resolution: int, steps: int, warmup: int, solver: str | None = None, **opts) -> dict:
+    if solver is not None:
+        from fluid_mps.schemes import scheme
+        opts["scheme"] = scheme(settings={"pressure_solve": {"solver": solver}})
     t0 = time.perf_counter()
-    f = scene(10)
+    f = scene(10, **opts)
     f.advance(f.stable_dt(), None)
     compile_s = time.perf_counter() - t0
+    rss0, _ = _rss_mb()
     f = scene(resolution, **opts)
     for _ in range(warmup):
         f.advance(f.stable_dt(), None)
@@ -51,8 +69,12 @@ def bench(resolution: int, steps: int, warmup: int, **opts) -> dict:
         f.advance(f.stable_dt(), None)
         iters.append(f.stats.cg_iterations)
     wall = time.perf_counter() - t0
+    _, peak = _rss_mb()
     phases = {k: round(1e3 * v / steps, 3) for k, v in f.timings.items()}
-    return {"resolution": resolution, "n_particles": f.n_particles, "n_fluid": f.n_fluid,
+    return {"resolution": resolution, "solver": solver or "default",
+            "n_particles": f.n_particles, "n_fluid": f.n_fluid,
+            "peak_rss_mb": peak, "rss_before_scene_mb": rss0,
+            "bytes_per_particle": (peak - rss0) * 2**20 / f.n_particles,
             "steps": steps, "ms_per_step": 1e3 * wall / steps,
             "particle_steps_per_s": f.n_particles * steps / wall,
             "fluid_particle_steps_per_s": f.n_fluid * steps / wall,
@@ -73,6 +95,50 @@ def pysph_case() -> dict:
             "wall_time_s": time.perf_counter() - t0}
 
 
+SCALING = (30, 60, 120, 240)
+
+
+def scaling(out: Path, steps: int, warmup: int) -> list[dict]:
+    """bench() at each SCALING resolution with each solver, each in a fresh process."""
+    import subprocess
+    rows = []
+    for solver in ("multigrid", "ssor"):
+        for res in SCALING:
+            cmd = [sys.executable, __file__, "--resolution", str(res), "--steps", str(steps),
+                   "--warmup", str(warmup), "--solver", solver]
+            r = json.loads(subprocess.run(cmd, check=True, capture_output=True,
+                                          text=True).stdout)
+            print(f"  a/{res} {solver}: {r['n_particles']} particles, "
+                  f"{r['ms_per_step']:.1f} ms a step", flush=True)
+            rows.append(r)
+    lines = ["| solver | a / l0 | particles | ms a step | M particle-steps/s | CG iterations "
+             "| solve ms a step | peak memory MB | bytes a particle |", "|---" * 9 + "|"]
+    slopes = {}
+    for solver in ("multigrid", "ssor"):
+        mine = [r for r in rows if r["solver"] == solver]
+        n = np.array([r["n_particles"] for r in mine], float)
+        ms = np.array([r["ms_per_step"] for r in mine])
+        solve = np.array([r["phases_ms_per_step"].get("pressure_solve", np.nan) for r in mine])
+        slopes[solver] = (float(np.polyfit(np.log(n), np.log(ms), 1)[0]),
+                          float(np.polyfit(np.log(n), np.log(solve), 1)[0]))
+        for r in mine:
+            lines.append(f"| {solver} | {r['resolution']} | {r['n_particles']:,} | "
+                         f"{r['ms_per_step']:.1f} | {r['particle_steps_per_s'] / 1e6:.3f} | "
+                         f"{r['mean_cg_iterations']:.1f} | "
+                         f"{r['phases_ms_per_step'].get('pressure_solve', float('nan')):.1f} | "
+                         f"{r['peak_rss_mb']:.0f} | {r['bytes_per_particle']:.0f} |")
+    lines.append("")
+    for solver, (step, solve) in slopes.items():
+        lines.append(f"log-log slope of the cost per step against N, {solver}: {step:.2f} "
+                     f"(the pressure solve alone: {solve:.2f})")
+    text = "\n".join(lines)
+    print(text)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "scaling.md").write_text(text + "\n")
+    (out / "scaling.json").write_text(json.dumps({"rows": rows, "slopes": slopes}, indent=1))
+    return rows
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--resolution", type=int, default=60)
@@ -80,12 +146,20 @@ def main() -> None:
     ap.add_argument("--warmup", type=int, default=50)
     ap.add_argument("--laplacian-radius", type=float, default=None)
     ap.add_argument("--pysph-case", action="store_true")
+    ap.add_argument("--solver", choices=("multigrid", "ssor"), default=None,
+                    help="the pressure solve's preconditioner (default: the stage's default)")
+    ap.add_argument("--scaling", action="store_true")
+    ap.add_argument("--out", default="runs/bench_mps")
     args = ap.parse_args()
+    if args.scaling:
+        scaling(Path(args.out), 20, 10)
+        return
     if args.pysph_case:
         print(json.dumps(pysph_case(), indent=1))
         return
     extra = {} if args.laplacian_radius is None else {"laplacian_radius": args.laplacian_radius}
-    print(json.dumps(bench(args.resolution, args.steps, args.warmup, **extra), indent=1))
+    print(json.dumps(bench(args.resolution, args.steps, args.warmup, args.solver, **extra),
+                     indent=1))
 
 
 if __name__ == "__main__":

@@ -2,7 +2,8 @@
 on PPE systems captured from real steps, before and after the speed issue (issue 16), and the
 candidates measured for it.
 
-    python benchmarks/bench_pressure_solve.py [--repeats 5] [--parts solve,precond,tolerance,warm,threads]
+    python benchmarks/bench_pressure_solve.py [--repeats 5]
+        [--parts solve,precond,tolerance,warm,threads,multigrid]
         [--out runs/bench_pressure_solve]
 
 Systems: bench_mps.py's dam break at a/32, a/68 and a/140 (2.4k, 10.1k and 40.9k PPE rows),
@@ -19,6 +20,9 @@ every coupling pass. Parts:
              steps, and (re-iterations) the previous pass's solution
   threads    numba prange (parallel=True) assembly and matrix-vector product against the serial
              kernels, at 10k and 40k rows
+  multigrid  the multigrid-preconditioned CG (fluid_mps/multigrid.py, the default) against
+             SSOR-PCG on the last system of each scene and on trimaran_rigid at l0 = 0.005 and
+             0.0025 m (38.5k and 151k rows, before the keel enters)
 
 Times are the best of --repeats, the variants alternating within each repeat (shared cores:
 read the ratios; iterations do not depend on the load). Prints the tables and writes them to
@@ -43,6 +47,7 @@ from numba import njit, prange  # noqa: E402
 
 from common import machine  # noqa: E402
 from fluid_mps.operators import weight  # noqa: E402
+from fluid_mps.multigrid import pcg_multigrid  # noqa: E402
 from fluid_mps.pressure import _matvec, assemble_ppe, pcg_ssor  # noqa: E402
 
 MAXITER = 5000
@@ -226,7 +231,8 @@ def pcg_llt(indptr, indices, data, b, x, rtol, maxiter, lp, li, lv, dg):
 
 # ---- systems from real steps ----
 
-def capture(case: str, resolution: int = 0, warmup: int = 0, keep: int = 3) -> list[dict]:
+def capture(case: str, resolution: int = 0, warmup: int = 0, keep: int = 3,
+            overrides: tuple[str, ...] = ()) -> list[dict]:
     """PPE systems of `keep` consecutive steps after `warmup` steps (every coupling pass): the
     assembly's inputs, the right side, the committed pressure (rows), the warm start the stage
     used, the solution, the step's dt, the step and pass numbers."""
@@ -234,7 +240,7 @@ def capture(case: str, resolution: int = 0, warmup: int = 0, keep: int = 3) -> l
 
     got: list[dict] = []
     live = {"on": False, "fluid": None, "dt": 0.0}
-    asm, solve = stages.assemble_ppe, stages.pcg_ssor
+    asm, ssor, mg = stages.assemble_ppe, stages.pcg_ssor, stages.pcg_multigrid
 
     def assemble_hook(*args):
         if live["on"]:
@@ -242,20 +248,26 @@ def capture(case: str, resolution: int = 0, warmup: int = 0, keep: int = 3) -> l
                                           for a in args)})
         return asm(*args)
 
-    def solve_hook(indptr, indices, data, b, x, rtol, maxiter, omega):
-        if live["on"]:
-            f = live["fluid"]
-            dirichlet = got[-1]["assembly"][5]
-            committed = f.particles.p[:b.size].copy()
-            committed[dirichlet] = 0.0
-            got[-1].update(b=b.copy(), x0=x.copy(), committed=committed, rtol=rtol,
-                           omega=omega, step=f.step + 1, dt=live["dt"])
-        out = solve(indptr, indices, data, b, x, rtol, maxiter, omega)
-        if live["on"]:
-            got[-1]["x"] = x.copy()
-        return out
+    def solve_hook(solve):
+        def hook(indptr, indices, data, b, x, rtol, maxiter, *rest):
+            if live["on"]:
+                f = live["fluid"]
+                dirichlet = got[-1]["assembly"][5]
+                committed = f.particles.p[:b.size].copy()
+                committed[dirichlet] = 0.0
+                P = f.particles
+                got[-1].update(b=b.copy(), x0=x.copy(), committed=committed, rtol=rtol,
+                               omega=rest[0] if solve is ssor else 1.5, step=f.step + 1,
+                               dt=live["dt"], px=P.x[:b.size].copy(), py=P.y[:b.size].copy(),
+                               cell=f.re_lap)
+            out = solve(indptr, indices, data, b, x, rtol, maxiter, *rest)
+            if live["on"]:
+                got[-1]["x"] = x.copy()
+            return out
+        return hook
 
-    stages.assemble_ppe, stages.pcg_ssor = assemble_hook, solve_hook
+    stages.assemble_ppe = assemble_hook
+    stages.pcg_ssor, stages.pcg_multigrid = solve_hook(ssor), solve_hook(mg)
     try:
         if case == "dam_break":
             from bench_mps import scene
@@ -270,7 +282,7 @@ def capture(case: str, resolution: int = 0, warmup: int = 0, keep: int = 3) -> l
             from cosim.config import load_case
             from cosim.scene import build_scene
 
-            cfg = load_case(case)
+            cfg = load_case(case, list(overrides))
             sc = build_scene(cfg)
             live["fluid"] = sc.fluid
             for k in range(warmup + keep):
@@ -278,10 +290,12 @@ def capture(case: str, resolution: int = 0, warmup: int = 0, keep: int = 3) -> l
                 live["dt"] = sc.fluid.stable_dt()
                 sc.step(cfg.case.end_time)
     finally:
-        stages.assemble_ppe, stages.pcg_ssor = asm, solve
+        stages.assemble_ppe, stages.pcg_ssor, stages.pcg_multigrid = asm, ssor, mg
     for k, c in enumerate(got):
         c["pass"] = sum(1 for d in got[:k] if d["step"] == c["step"])
         c["name"] = case if case != "dam_break" else f"dam break a/{resolution}"
+        if overrides:
+            c["name"] += " " + " ".join(o.split(".")[-1] for o in overrides)
     return got
 
 
@@ -397,6 +411,28 @@ def part_warm(by_name: dict[str, list[dict]]) -> dict:
     return {"rows": rows}
 
 
+def part_multigrid(systems: list[dict], repeats: int) -> dict:
+    """SSOR-PCG against the multigrid-preconditioned CG (the default) on the same system from
+    the same warm start to the same tolerance."""
+    rows = []
+    for c in systems:
+        m = assemble_ppe(*c["assembly"])
+        dirichlet = c["assembly"][5]
+        xs, xm = c["x0"].copy(), c["x0"].copy()
+        its = pcg_ssor(*m, c["b"], xs, c["rtol"], MAXITER, 1.5)[0]
+        itm, _, levels = pcg_multigrid(*m, c["b"], xm, c["rtol"], MAXITER, c["px"], c["py"],
+                                       dirichlet, c["cell"])
+        t = _best({"ssor": lambda: pcg_ssor(*m, c["b"], c["x0"].copy(), c["rtol"], MAXITER, 1.5),
+                   "mg": lambda: pcg_multigrid(*m, c["b"], c["x0"].copy(), c["rtol"], MAXITER,
+                                               c["px"], c["py"], dirichlet, c["cell"])},
+                  repeats)
+        rows.append({"system": c["name"], "rows": len(c["b"]), "nnz": len(m[2]),
+                     "its_ssor": its, "its_mg": itm, "levels": levels, "ms_ssor": t["ssor"],
+                     "ms_mg": t["mg"],
+                     "dp": float(np.abs(xm - xs).max() / max(np.abs(xs).max(), 1e-300))})
+    return {"rows": rows}
+
+
 def part_threads(systems: list[dict], repeats: int) -> dict:
     import numba
 
@@ -413,6 +449,19 @@ def part_threads(systems: list[dict], repeats: int) -> dict:
         rows.append({"system": c["name"], "rows": len(c["b"]), "nnz": len(m[2]), "ms": t,
                      "threads": numba.get_num_threads()})
     return {"rows": rows}
+
+
+def _multigrid_table(r: dict) -> list[str]:
+    L = ["", "Multigrid-preconditioned CG (the default) against SSOR-PCG, the same system, warm "
+         "start and tolerance:", "",
+         "| system | rows | SSOR iterations | SSOR ms | multigrid iterations (levels) | "
+         "multigrid ms | SSOR / multigrid time | max dp / max p |",
+         "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for x in r["multigrid"]["rows"]:
+        L.append(f"| {x['system']} | {x['rows']} | {x['its_ssor']} | {x['ms_ssor']:.1f} | "
+                 f"{x['its_mg']} ({x['levels']}) | {x['ms_mg']:.1f} | "
+                 f"{x['ms_ssor'] / x['ms_mg']:.2f} | {x['dp']:.1e} |")
+    return L
 
 
 def tables(r: dict) -> str:
@@ -474,11 +523,15 @@ def tables(r: dict) -> str:
             L.append(f"| {x['system']} | {x['rows']} | {x['nnz']} | {x['threads']} | "
                      f"{t['assembly serial']:.2f} / {t['assembly prange']:.2f} | "
                      f"{t['matvec serial']:.3f} / {t['matvec prange']:.3f} |")
+    if "multigrid" in r:
+        L += _multigrid_table(r)
     return "\n".join(L)
 
 
 SYSTEMS = (("dam_break", 32, 120), ("dam_break", 68, 240), ("dam_break", 140, 240),
            ("trimaran_rigid", 0, 155))
+FINE = (("trimaran_rigid", 0, 12, ("fluid.spacing=0.005",)),     # l0 = 0.005, 0.0025 m: the
+        ("trimaran_rigid", 0, 8, ("fluid.spacing=0.0025",)))     # keel not yet in the water
 QUICK = (("dam_break", 32, 20), ("dam_break", 68, 5), ("dam_break", 140, 2), ("trimaran_rigid", 0, 2))
 
 
@@ -486,7 +539,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--parts", default="solve,precond,tolerance,warm,threads")
+    ap.add_argument("--parts", default="solve,precond,tolerance,warm,threads,multigrid")
     ap.add_argument("--out", default="runs/bench_pressure_solve")
     ap.add_argument("--quick", action="store_true", help="a few steps of each scene (a check "
                     "that the script runs; not the documented figures)")
@@ -509,6 +562,10 @@ def main() -> None:
         r["tolerance"] = part_tolerance(last, args.repeats)
     if "warm" in parts:
         r["warm"] = part_warm(by_name)
+    if "multigrid" in parts:
+        fine = [] if args.quick else [capture(case, res, warmup, keep=1, overrides=o)[-1]
+                                      for case, res, warmup, o in FINE]
+        r["multigrid"] = part_multigrid(last + fine, args.repeats)
     if "threads" in parts:
         r["threads"] = part_threads([by_name["dam break a/68"][-1],
                                      by_name["dam break a/140"][-1]], args.repeats)

@@ -63,7 +63,7 @@ def profile(case: str, steps: int, warmup: int, overrides: list[str]) -> dict:
             _timed(scene.structure, name, clock, f"structure.{name}")
     import fluid_mps.stages as stages
 
-    for name in ("assemble_ppe", "pcg_ssor"):   # inside the pressure_solve stage
+    for name in ("assemble_ppe", "pcg_ssor", "pcg_multigrid"):   # inside the pressure_solve stage
         _timed(stages, name, clock, f"pressure_solve: {name}")
     for k in fluid.timings:
         fluid.timings[k] = 0.0

@@ -32,6 +32,7 @@ from .operators import (
     neighbor_minimum,
     number_density,
 )
+from .multigrid import pcg_multigrid
 from .pressure import (
     assemble_ppe,
     conceptual_deficit,
@@ -288,8 +289,9 @@ class Source(Stage):
 @dataclass(frozen=True)
 class PressureSolve(Stage):
     """The PPE matrix (Eq. 2.1.9, with the conceptual deficit on its diagonal and the Dirichlet
-    rows removed) solved by SSOR-preconditioned conjugate gradients, warm-started from the last
-    pressure (`warm_start`: in a coupling re-iteration, the committed one or the previous pass's
+    rows removed) solved by conjugate gradients preconditioned by a multigrid cycle on the
+    background cells (`solver = "multigrid"`, fluid_mps/multigrid.py) or by SSOR ("ssor"),
+    warm-started from the last pressure (`warm_start`: in a coupling re-iteration, the committed one or the previous pass's
     solution); the dummy particles take their parent's pressure plus the hydrostatic and
     wall-acceleration difference (Neumann wall condition)."""
 
@@ -298,8 +300,13 @@ class PressureSolve(Stage):
     tolerance: float = spec(1e-8, gt=0.0, lt=1.0, doc="relative residual ||b - A p|| / ||b|| of "
                             "the pressure solve")
     max_iterations: int = spec(5000, ge=1, doc="a solve that needs more is an error")
+    solver: str = spec("multigrid", choices=("multigrid", "ssor"),
+                       doc="the preconditioner of the CG solve: an aggregation multigrid on the "
+                           "background cells (its iterations grow far slower than SSOR's with "
+                           "the particle count: SSOR's time at 10k rows, 1.8x faster at 40k, "
+                           "3.5x at 150k) or symmetric SOR (docs/benchmarks.md)")
     ssor_omega: float = spec(1.5, gt=0.0, lt=2.0, doc="relaxation factor of the SSOR "
-                             "preconditioner")
+                             "preconditioner (solver = \"ssor\")")
     warm_start: str = spec("committed", choices=("committed", "last_pass"),
                            doc="where a coupling re-iteration's solve starts: the committed "
                                "pressure (restore + the same advance is bitwise) or the previous "
@@ -321,8 +328,13 @@ class PressureSolve(Stage):
         if step.p_dirichlet is not None:
             dirichlet_values(st, nb, r, fluid.re_lap, na, dirichlet, step.p_dirichlet, b)
             p[dirichlet] = step.p_dirichlet[dirichlet]
-        iters, resid = pcg_ssor(indptr, indices, data, b, p, self.tolerance, self.max_iterations,
-                                self.ssor_omega)
+        if self.solver == "multigrid":
+            iters, resid, _ = pcg_multigrid(indptr, indices, data, b, p, self.tolerance,
+                                            self.max_iterations, P.x, P.y, dirichlet,
+                                            fluid.re_lap)
+        else:
+            iters, resid = pcg_ssor(indptr, indices, data, b, p, self.tolerance,
+                                    self.max_iterations, self.ssor_omega)
         if iters < 0 or not resid <= self.tolerance or not np.all(np.isfinite(p)):
             bad = int(np.argmax(~np.isfinite(p))) if not np.all(np.isfinite(p)) else -1
             raise FluidDivergedError(step.number, fluid.time + step.dt,

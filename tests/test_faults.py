@@ -67,10 +67,11 @@ def test_pressure_solve_that_does_not_converge_exits_3(tiny, tmp_path, capsys, m
         def solve(*args, **kwargs):
             calls["n"] += 1
             result = real(*args, **kwargs)
-            return (-1, 1.0) if calls["n"] > 5 else result
+            return (-1, 1.0, *result[2:]) if calls["n"] > 5 else result
         return solve
 
-    monkeypatch.setattr(stages, "pcg_ssor", failing(stages.pcg_ssor))
+    for name in ("pcg_ssor", "pcg_multigrid"):    # whichever solver the case uses
+        monkeypatch.setattr(stages, name, failing(getattr(stages, name)))
     code, err = run(capsys, "run", tiny, "--out", str(tmp_path / "r"), "--quiet")
     assert code == 3
     check_stopped(tmp_path / "r", err, 5, "pressure solve did not converge")
