@@ -20,10 +20,12 @@ coarse corrections too small (its coarse matrices are stiffer than a rediscretis
 over-corrections 1.4 and 1.5 were the best of a sweep (plain: 12-26 iterations, these: 9-21,
 on the measured PPEs below).
 
-Measured (docs/benchmarks.md), to a relative residual of 1e-8 from the solver's warm start:
-trimaran_rigid's PPE at 9,808 rows 8-10 iterations against SSOR-PCG's 38-42 (0.94-1.06x its
-time: three sweeps an iteration against one), at 38,510 rows (l0 = 0.005 m) 9 against 86
-(1.8x faster), at 151,418 (l0 = 0.0025 m) 14 against 221 (3.5x).
+Measured (`python benchmarks/bench_pressure_solve.py --parts multigrid`, docs/benchmarks.md),
+to a relative residual of 1e-8 from the solver's warm start: 10-11 iterations at 2.4k-10k rows
+against SSOR-PCG's 23-48, 7-13 at 38-41k against 57-80, 14 at 151k against 220. An iteration
+costs about three of SSOR's (three sweeps against one), so the multigrid is 0.65-1.03x SSOR's
+speed at 2.4k-10k rows, 1.14-2.35x at 38-41k and 3.9x at 151k: the pressure_solve stage's
+"auto" takes it from 20,000 rows.
 """
 
 from __future__ import annotations

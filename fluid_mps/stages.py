@@ -286,13 +286,17 @@ class Source(Stage):
                                 step.source)
 
 
+MULTIGRID_ROWS = 20_000   # pressure_solve.solver = "auto": the multigrid from this many rows
+
+
 @dataclass(frozen=True)
 class PressureSolve(Stage):
     """The PPE matrix (Eq. 2.1.9, with the conceptual deficit on its diagonal and the Dirichlet
     rows removed) solved by conjugate gradients preconditioned by a multigrid cycle on the
-    background cells (`solver = "multigrid"`, fluid_mps/multigrid.py) or by SSOR ("ssor"),
-    warm-started from the last pressure (`warm_start`: in a coupling re-iteration, the committed one or the previous pass's
-    solution); the dummy particles take their parent's pressure plus the hydrostatic and
+    background cells (fluid_mps/multigrid.py) or by SSOR (`solver`; "auto": SSOR below
+    MULTIGRID_ROWS rows, where it is as fast or faster, the multigrid from there),
+    warm-started from the last pressure (`warm_start`: in a coupling re-iteration, the
+    committed one or the previous pass's solution); the dummy particles take their parent's pressure plus the hydrostatic and
     wall-acceleration difference (Neumann wall condition)."""
 
     name: ClassVar[str] = "pressure_solve"
@@ -300,11 +304,13 @@ class PressureSolve(Stage):
     tolerance: float = spec(1e-8, gt=0.0, lt=1.0, doc="relative residual ||b - A p|| / ||b|| of "
                             "the pressure solve")
     max_iterations: int = spec(5000, ge=1, doc="a solve that needs more is an error")
-    solver: str = spec("multigrid", choices=("multigrid", "ssor"),
+    solver: str = spec("auto", choices=("auto", "multigrid", "ssor"),
                        doc="the preconditioner of the CG solve: an aggregation multigrid on the "
-                           "background cells (its iterations grow far slower than SSOR's with "
-                           "the particle count: SSOR's time at 10k rows, 1.8x faster at 40k, "
-                           "3.5x at 150k) or symmetric SOR (docs/benchmarks.md)")
+                           "background cells, symmetric SOR, or auto: SSOR below "
+                           "MULTIGRID_ROWS = 20,000 rows, the multigrid from there (its "
+                           "iterations grow far slower with the particle count: 0.7-1.0x "
+                           "SSOR's speed at 10k rows, 1.1-2.4x at 40k, 3.9x at 150k; "
+                           "docs/benchmarks.md)")
     ssor_omega: float = spec(1.5, gt=0.0, lt=2.0, doc="relaxation factor of the SSOR "
                              "preconditioner (solver = \"ssor\")")
     warm_start: str = spec("committed", choices=("committed", "last_pass"),
@@ -328,7 +334,7 @@ class PressureSolve(Stage):
         if step.p_dirichlet is not None:
             dirichlet_values(st, nb, r, fluid.re_lap, na, dirichlet, step.p_dirichlet, b)
             p[dirichlet] = step.p_dirichlet[dirichlet]
-        if self.solver == "multigrid":
+        if self.solver == "multigrid" or (self.solver == "auto" and na >= MULTIGRID_ROWS):
             iters, resid, _ = pcg_multigrid(indptr, indices, data, b, p, self.tolerance,
                                             self.max_iterations, P.x, P.y, dirichlet,
                                             fluid.re_lap)

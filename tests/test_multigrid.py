@@ -80,3 +80,30 @@ def test_iterations_grow_far_slower_than_ssors():
     assert counts[160, "ssor"] > 3 * counts[40, "ssor"], counts
     assert counts[160, "mg"] < 2 * counts[40, "mg"], counts
     assert counts[160, "mg"] < counts[160, "ssor"] / 5, counts
+
+
+def test_the_stage_switches_to_the_multigrid_at_its_row_count(monkeypatch):
+    """solver = "auto": SSOR below MULTIGRID_ROWS rows, the multigrid from there; one step of
+    a water column gives the same pressure either way, to the solver's tolerance."""
+    import fluid_mps.stages as stages
+    from fluid_mps.builder import build_tank_scene
+    from fluid_mps.options import MPSOptions
+
+    calls = {"multigrid": 0}
+    real = stages.pcg_multigrid
+
+    def counted(*args):
+        calls["multigrid"] += 1
+        return real(*args)
+
+    monkeypatch.setattr(stages, "pcg_multigrid", counted)
+    pressures = {}
+    for limit in (10**9, 0):
+        monkeypatch.setattr(stages, "MULTIGRID_ROWS", limit)
+        f = build_tank_scene(MPSOptions(spacing=0.02), 0.6, 0.4, [(0.0, 0.0, 0.6, 0.3)])
+        for _ in range(3):
+            f.advance(f.stable_dt(), None)
+        pressures[limit] = f.particles.p[:f.n_fluid].copy()
+        assert calls["multigrid"] == (0 if limit else 3)
+    a, b = pressures[10**9], pressures[0]
+    assert np.abs(a - b).max() < 1e-5 * np.abs(a).max()
