@@ -20,7 +20,7 @@ every coupling pass. Parts:
              steps, and (re-iterations) the previous pass's solution
   threads    numba prange (parallel=True) assembly and matrix-vector product against the serial
              kernels, at 10k and 40k rows
-  multigrid  the multigrid-preconditioned CG (fluid_mps/multigrid.py, the default) against
+  multigrid  the multigrid-preconditioned CG (fluid_mps/multigrid.py; "auto" from 20k rows) against
              SSOR-PCG on the last system of each scene and on trimaran_rigid at l0 = 0.005 and
              0.0025 m (38.5k and 151k rows, before the keel enters)
 
@@ -412,7 +412,7 @@ def part_warm(by_name: dict[str, list[dict]]) -> dict:
 
 
 def part_multigrid(systems: list[dict], repeats: int) -> dict:
-    """SSOR-PCG against the multigrid-preconditioned CG (the default) on the same system from
+    """SSOR-PCG against the multigrid-preconditioned CG on the same system from
     the same warm start to the same tolerance."""
     rows = []
     for c in systems:
@@ -452,8 +452,8 @@ def part_threads(systems: list[dict], repeats: int) -> dict:
 
 
 def _multigrid_table(r: dict) -> list[str]:
-    L = ["", "Multigrid-preconditioned CG (the default) against SSOR-PCG, the same system, warm "
-         "start and tolerance:", "",
+    L = ["", "Multigrid-preconditioned CG (solver = \"auto\" from 20,000 rows) against SSOR-PCG, "
+         "the same system, warm start and tolerance:", "",
          "| system | rows | SSOR iterations | SSOR ms | multigrid iterations (levels) | "
          "multigrid ms | SSOR / multigrid time | max dp / max p |",
          "| --- | --- | --- | --- | --- | --- | --- | --- |"]

@@ -44,7 +44,8 @@ COARSE_CYCLES = 2  # coarse corrections a coarse level makes (2: a W-cycle below
 def _aggregate(cx, cy, active):
     """Compact numbers of the occupied cells (cx, cy) of the active items, in cell order (row
     by row of the cell grid). Returns (agg per item, -1 for inactive; cell x, y of each
-    aggregate)."""
+    aggregate). The cells are marked on the grid of the items' bounding box, or, when that box
+    holds more than 16 cells an item (a particle flung far from the water), sorted."""
     n = cx.size
     x0, y0 = 1 << 62, 1 << 62
     x1, y1 = -(1 << 62), -(1 << 62)
@@ -56,25 +57,51 @@ def _aggregate(cx, cy, active):
     if x1 < x0:
         return agg, np.empty(0, np.int64), np.empty(0, np.int64)
     w = x1 - x0 + 1
-    nc = w * (y1 - y0 + 1)
-    slot = np.full(nc, -1, np.int64)
+    key = np.full(n, -1, np.int64)
     for i in range(n):
         if active[i]:
-            slot[(cy[i] - y0) * w + cx[i] - x0] = 0
+            key[i] = (cy[i] - y0) * w + cx[i] - x0
+    nc = w * (y1 - y0 + 1)
+    if nc <= 16 * n + 1024:
+        slot = np.full(nc, -1, np.int64)
+        for i in range(n):
+            if key[i] >= 0:
+                slot[key[i]] = 0
+        m = 0
+        for c in range(nc):
+            if slot[c] == 0:
+                slot[c] = m
+                m += 1
+        ax = np.empty(m, np.int64)
+        ay = np.empty(m, np.int64)
+        for c in range(nc):
+            if slot[c] >= 0:
+                ax[slot[c]] = x0 + c % w
+                ay[slot[c]] = y0 + c // w
+        for i in range(n):
+            if key[i] >= 0:
+                agg[i] = slot[key[i]]
+        return agg, ax, ay
+    order = np.argsort(key)
     m = 0
-    for c in range(nc):
-        if slot[c] == 0:
-            slot[c] = m
+    last = -1
+    for i in order:
+        if key[i] >= 0 and key[i] != last:
             m += 1
+            last = key[i]
     ax = np.empty(m, np.int64)
     ay = np.empty(m, np.int64)
-    for c in range(nc):
-        if slot[c] >= 0:
-            ax[slot[c]] = x0 + c % w
-            ay[slot[c]] = y0 + c // w
-    for i in range(n):
-        if active[i]:
-            agg[i] = slot[(cy[i] - y0) * w + cx[i] - x0]
+    m = -1
+    last = -1
+    for i in order:
+        if key[i] < 0:
+            continue
+        if key[i] != last:
+            m += 1
+            last = key[i]
+            ax[m] = x0 + key[i] % w
+            ay[m] = y0 + key[i] // w
+        agg[i] = m
     return agg, ax, ay
 
 

@@ -36,17 +36,24 @@ def _tank_ppe(mx, my, seed=0, mirror=False, deficit=1.0):
     return indptr, indices, data, x, y, dirichlet
 
 
-@pytest.mark.parametrize("mirror", [False, True])
-def test_multigrid_pcg_matches_a_direct_solve(mirror):
-    indptr, indices, data, x, y, dirichlet = _tank_ppe(40, 30, seed=1, mirror=mirror)
-    b = np.random.default_rng(2).normal(size=len(x))
+def _solved_exactly(indptr, indices, data, x, y, dirichlet, seed, max_iterations):
+    """pcg_multigrid on a random right side (0 on the Dirichlet rows) against a direct solve;
+    returns the solution."""
+    b = np.random.default_rng(seed).normal(size=len(x))
     b[dirichlet] = 0.0
     p = np.zeros(len(x))
     it, res, levels = pcg_multigrid(indptr, indices, data, b, p, 1e-10, 500, x, y, dirichlet, RE)
-    assert levels >= 2 and 0 < it < 30 and res <= 1e-10
+    assert levels >= 2 and 0 < it < max_iterations and res <= 1e-10
     ref = spla.spsolve(to_scipy(indptr, indices, data).tocsc(), b)
     np.testing.assert_allclose(p, ref, rtol=0, atol=1e-8 * np.abs(ref).max())
-    assert np.all(p[dirichlet] == 0.0)
+    return p
+
+
+@pytest.mark.parametrize("mirror", [False, True])
+def test_multigrid_pcg_matches_a_direct_solve(mirror):
+    ppe = _tank_ppe(40, 30, seed=1, mirror=mirror)
+    p = _solved_exactly(*ppe, seed=2, max_iterations=30)
+    assert np.all(p[ppe[5]] == 0.0)
 
 
 @pytest.mark.parametrize("mirror", [False, True])
@@ -107,3 +114,12 @@ def test_the_stage_switches_to_the_multigrid_at_its_row_count(monkeypatch):
         assert calls["multigrid"] == (0 if limit else 3)
     a, b = pressures[10**9], pressures[0]
     assert np.abs(a - b).max() < 1e-5 * np.abs(a).max()
+
+
+def test_a_particle_flung_far_away_keeps_the_cycle_exact():
+    """One row 1 km from the water: its cell is found by sorting rather than on the bounding
+    box's grid (a billion cells), and the solve is still exact."""
+    indptr, indices, data, x, y, dirichlet = _tank_ppe(30, 20, seed=6)
+    x, y = x.copy(), y.copy()
+    x[0], y[0] = 1000.0, 1000.0        # the matrix is kept: only the aggregation changes
+    _solved_exactly(indptr, indices, data, x, y, dirichlet, seed=7, max_iterations=40)
