@@ -13,7 +13,9 @@ corrector), shifting, rest (collisions, wall penetration, checks, bookkeeping).
         # cost per step against N (a/30, a/60, a/120, a/240: 2.6k-155k particles), both
         # pressure solvers, each run in its own process for its peak memory; prints the table
         # with the log-log slopes and writes OUT/scaling.md and OUT/scaling.json
-    python benchmarks/bench_mps.py --pysph-case      # a/50 to T = 3.145 (PySPH's ~31 s case)
+    python benchmarks/bench_mps.py --pysph-case
+        # the PySPH comparison: the dam break at a/50 to T = 3.145 as `cosim run` end to end and,
+        # if PySPH is installed, its WCSPH example on 2 threads (the wall times and their ratio)
 """
 
 from __future__ import annotations
@@ -82,17 +84,46 @@ def bench(resolution: int, steps: int, warmup: int, solver: str | None = None, *
             "compile_or_cache_load_s": compile_s}
 
 
+PYSPH_T = 3.145      # T = t sqrt(2 g / a) of the comparison
+PYSPH_CMD = ["pysph", "run", "dam_break_2d", "--openmp", "--h-factor", "1.5"]
+# PySPH's WCSPH dam break (Gomez-Gesteira et al. 2010): column 1 m x 2 m, dx = h / 1.3 =
+# 0.039 / 1.5 / 1.3 = 0.02 m: a/50, 5,151 fluid particles; run to T = PYSPH_T
+
+
 def pysph_case() -> dict:
-    """The case PySPH's WCSPH runs in ~31 s on 2 threads here: a/50 to T = 3.145."""
-    f = scene(50)
-    f.advance(f.stable_dt(), None)
-    tc = np.sqrt(2 * G / A)
-    t0 = time.perf_counter()
-    while f.time * tc < 3.145:
-        f.advance(f.stable_dt(), None)
-    return {"case": "dam break a/50 to T = 3.145", "n_fluid": f.n_fluid,
-            "n_particles": f.n_particles, "steps": f.step,
-            "wall_time_s": time.perf_counter() - t0}
+    """The dam break of the PySPH comparison, a/50 to T = 3.145, as a user runs each: `cosim run
+    dam_break` end to end (start-up, outputs, snapshots and checks included) and, if PySPH is
+    installed, its WCSPH example on 2 OpenMP threads, one after the other."""
+    import shutil
+    import subprocess
+    import tempfile
+
+    t_end = PYSPH_T / np.sqrt(2 * G / A)
+    out: dict = {"case": f"dam break a/50 to T = {PYSPH_T}"}
+    with tempfile.TemporaryDirectory() as tmp:
+        cmd = ["cosim", "run", "dam_break", "--set", f"fluid.spacing={A / 50!r}", "--set",
+               f"case.end_time={t_end:.6f}", "--out", f"{tmp}/cosim", "--force", "--quiet"]
+        t0 = time.perf_counter()
+        subprocess.run(cmd, check=True, capture_output=True)
+        out["cosim_command"] = " ".join(cmd[:-4])
+        out["cosim_wall_s"] = time.perf_counter() - t0
+        summary = json.loads(Path(f"{tmp}/cosim/summary.json").read_text())
+        out["n_particles"], out["steps"] = summary["n_particles"], summary["steps"]
+        if shutil.which("pysph") is None:
+            out["pysph"] = ("not installed (no `pysph` command): pip install pysph, then rerun "
+                            "this command. On 2026-12-22 it did not build on this project's "
+                            "machine (Python 3.11: Cython 3 rejects its sources; with Cython < 3, "
+                            "cyarray and compyle installed first and --no-build-isolation its "
+                            "wheel build still failed)")
+            return out
+        cmd = PYSPH_CMD + ["--tf", f"{PYSPH_T / np.sqrt(2 * G / 1.0):.4f}", "-d", f"{tmp}/pysph"]
+        t0 = time.perf_counter()
+        subprocess.run(cmd, check=True, capture_output=True, env={**os.environ,
+                                                                   "OMP_NUM_THREADS": "2"})
+        out["pysph_command"] = " ".join(cmd[:-2])
+        out["pysph_wall_s"] = time.perf_counter() - t0
+        out["ratio"] = out["cosim_wall_s"] / out["pysph_wall_s"]
+    return out
 
 
 SCALING = (30, 60, 120, 240)
