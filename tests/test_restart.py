@@ -86,7 +86,8 @@ def test_checkpoint_holds_every_component(tmp_path):
     assert set(scene["fluid"]["particles"]) >= {"x", "y", "u", "v", "p"}
     assert {"surface", "n", "stats", "step"} <= set(scene["fluid"])
     assert {"d", "v", "a", "time"} <= set(scene["structure"])
-    assert scene["scheme"]["steps"] == 9 and "w_prev" in scene["scheme"]["accelerator"]
+    # the case's IQN-ILS keeps its past steps' residual and displacement differences
+    assert scene["scheme"]["steps"] == 9 and scene["scheme"]["accelerator"]["past"]
 
 
 def test_cli_restart_extends_end_time_and_refuses_another_case(tmp_path, capsys):

@@ -63,6 +63,8 @@ def test_presets_reproduce_the_flat_options_they_replace(old):
 # runs and the forces the fluid's.
 PRE_STAGE_CRITERION = {case: ["coupling.abs_tolerance=8.75e-8"]
                        for case in ("wedge_drop", "trimaran_rigid")}
+# ... and they coupled with Aitken (the trimaran cases couple with IQN-ILS since 2026-12-22)
+PRE_STAGE_CRITERION["trimaran_rigid"].append('coupling.acceleration="aitken"')
 # The pre-stage runs were the paper scheme's (the entry's the zero-pressure one's); the shipped
 # cases run `default` since.
 PRE_STAGE_SCHEME = {"wedge_drop": "paper", "wedge_entry_deep": "zero_pressure",
