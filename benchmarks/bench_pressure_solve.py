@@ -3,7 +3,7 @@ on PPE systems captured from real steps, before and after the speed issue (issue
 candidates measured for it.
 
     python benchmarks/bench_pressure_solve.py [--repeats 5]
-        [--parts solve,precond,tolerance,warm,threads,multigrid]
+        [--parts solve,precond,tolerance,warm,threads,multigrid,order]
         [--out runs/bench_pressure_solve]
 
 Systems: bench_mps.py's dam break at a/32, a/68 and a/140 (2.4k, 10.1k and 40.9k PPE rows),
@@ -20,6 +20,8 @@ every coupling pass. Parts:
              steps, and (re-iterations) the previous pass's solution
   threads    numba prange (parallel=True) assembly and matrix-vector product against the serial
              kernels, at 10k and 40k rows
+  order      the rows renumbered by background cell and shuffled, against their stored order
+             (both solvers and a matrix-vector product; the systems above 30k rows)
   multigrid  the multigrid-preconditioned CG (fluid_mps/multigrid.py; "auto" from 20k rows) against
              SSOR-PCG on the last system of each scene and on trimaran_rigid at l0 = 0.005 and
              0.0025 m (38.5k and 151k rows, before the keel enters)
@@ -433,6 +435,52 @@ def part_multigrid(systems: list[dict], repeats: int) -> dict:
     return {"rows": rows}
 
 
+def _permuted(c: dict, perm: np.ndarray) -> tuple:
+    """The system of c with its rows (and columns) in the order perm, diagonal first in each
+    row as assemble_ppe makes it; and the permuted right side, warm start, positions and
+    Dirichlet flags."""
+    import scipy.sparse as sp
+    m = assemble_ppe(*c["assembly"])
+    n = len(c["b"])
+    a = sp.csr_matrix((m[2], m[1], m[0]), shape=(n, n))
+    a = a[perm][:, perm].tocsr()
+    a.sort_indices()
+    ip, ix, dv = a.indptr.astype(np.int64), a.indices.astype(np.int64), a.data.copy()
+    for i in range(n):
+        k = ip[i] + int(np.flatnonzero(ix[ip[i]:ip[i + 1]] == i)[0])
+        ix[ip[i]], ix[k] = ix[k], ix[ip[i]]
+        dv[ip[i]], dv[k] = dv[k], dv[ip[i]]
+    return ((ip, ix, dv), c["b"][perm], c["x0"][perm], c["px"][perm], c["py"][perm],
+            c["assembly"][5][perm])
+
+
+def part_order(systems: list[dict], repeats: int) -> dict:
+    """The rows' memory order: as the particles are stored, sorted by background cell (row by
+    row of cells of side re, the stored order within a cell), and shuffled: CG iterations and
+    ms of both solvers and of one matrix-vector product."""
+    rows = []
+    for c in systems:
+        n = len(c["b"])
+        cx = ((c["px"] - c["px"].min()) / c["cell"]).astype(np.int64)
+        cy = ((c["py"] - c["py"].min()) / c["cell"]).astype(np.int64)
+        orders = {"stored": np.arange(n), "by cell": np.lexsort((np.arange(n), cx, cy)),
+                  "shuffled": np.random.default_rng(0).permutation(n)}
+        for name, perm in orders.items():
+            m, b, x0, px, py, dirichlet = _permuted(c, perm)
+            its = pcg_ssor(*m, b, x0.copy(), c["rtol"], MAXITER, 1.5)[0]
+            itm = pcg_multigrid(*m, b, x0.copy(), c["rtol"], MAXITER, px, py, dirichlet,
+                                c["cell"])[0]
+            out = np.empty(n)
+            t = _best({"ssor": lambda: pcg_ssor(*m, b, x0.copy(), c["rtol"], MAXITER, 1.5),
+                       "mg": lambda: pcg_multigrid(*m, b, x0.copy(), c["rtol"], MAXITER, px, py,
+                                                   dirichlet, c["cell"]),
+                       "matvec": lambda: _matvec(*m, b, out)}, repeats)
+            rows.append({"system": c["name"], "rows": n, "order": name, "its_ssor": its,
+                         "its_mg": itm, "ms_ssor": t["ssor"], "ms_mg": t["mg"],
+                         "ms_matvec": t["matvec"]})
+    return {"rows": rows}
+
+
 def part_threads(systems: list[dict], repeats: int) -> dict:
     import numba
 
@@ -461,6 +509,16 @@ def _multigrid_table(r: dict) -> list[str]:
         L.append(f"| {x['system']} | {x['rows']} | {x['its_ssor']} | {x['ms_ssor']:.1f} | "
                  f"{x['its_mg']} ({x['levels']}) | {x['ms_mg']:.1f} | "
                  f"{x['ms_ssor'] / x['ms_mg']:.2f} | {x['dp']:.1e} |")
+    return L
+
+
+def _order_table(r: dict) -> list[str]:
+    L = ["", "The rows' memory order (the same system renumbered):", "",
+         "| system | rows | order | SSOR iterations | SSOR ms | multigrid iterations | "
+         "multigrid ms | matrix-vector product ms |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for x in r["order"]["rows"]:
+        L.append(f"| {x['system']} | {x['rows']} | {x['order']} | {x['its_ssor']} | "
+                 f"{x['ms_ssor']:.1f} | {x['its_mg']} | {x['ms_mg']:.1f} | {x['ms_matvec']:.2f} |")
     return L
 
 
@@ -525,6 +583,8 @@ def tables(r: dict) -> str:
                      f"{t['matvec serial']:.3f} / {t['matvec prange']:.3f} |")
     if "multigrid" in r:
         L += _multigrid_table(r)
+    if "order" in r:
+        L += _order_table(r)
     return "\n".join(L)
 
 
@@ -539,7 +599,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--parts", default="solve,precond,tolerance,warm,threads,multigrid")
+    ap.add_argument("--parts", default="solve,precond,tolerance,warm,threads,multigrid,order")
     ap.add_argument("--out", default="runs/bench_pressure_solve")
     ap.add_argument("--quick", action="store_true", help="a few steps of each scene (a check "
                     "that the script runs; not the documented figures)")
@@ -562,10 +622,12 @@ def main() -> None:
         r["tolerance"] = part_tolerance(last, args.repeats)
     if "warm" in parts:
         r["warm"] = part_warm(by_name)
+    fine = [] if args.quick or not {"multigrid", "order"} & set(parts) else \
+        [capture(case, res, warmup, keep=1, overrides=o)[-1] for case, res, warmup, o in FINE]
     if "multigrid" in parts:
-        fine = [] if args.quick else [capture(case, res, warmup, keep=1, overrides=o)[-1]
-                                      for case, res, warmup, o in FINE]
         r["multigrid"] = part_multigrid(last + fine, args.repeats)
+    if "order" in parts:
+        r["order"] = part_order([c for c in last + fine if len(c["b"]) > 30000], args.repeats)
     if "threads" in parts:
         r["threads"] = part_threads([by_name["dam break a/68"][-1],
                                      by_name["dam break a/140"][-1]], args.repeats)
