@@ -33,6 +33,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .pressure import _matvec
+
 COARSEST = 200     # unknowns of the level solved by dense Cholesky
 MAX_LEVELS = 16
 OVER_F = 1.4       # scaling of the first coarse level's correction of the particles
@@ -418,15 +420,6 @@ def _fine_cycle(dg, lp, li, ld, la, up, ui, ud, agg0, coarse, r, z, R, Z, rem):
         for k in range(up[i], up[i + 1]):
             t -= ud[k] * z[ui[k]]
         z[i] = t / dg[i]
-
-
-@njit(cache=True)
-def _matvec(indptr, indices, data, x, out):
-    for i in range(x.size):
-        s = 0.0
-        for m in range(indptr[i], indptr[i + 1]):
-            s += data[m] * x[indices[m]]
-        out[i] = s
 
 
 @njit(cache=True)
