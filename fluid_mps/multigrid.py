@@ -17,8 +17,8 @@ COARSEST unknowns) is solved by a dense Cholesky factorisation. The backward swe
 forward ones and the scalings are constants, so the cycle is a symmetric positive definite
 operator and CG stays CG (tests/test_multigrid.py). Piecewise-constant aggregation makes the
 coarse corrections too small (its coarse matrices are stiffer than a rediscretisation); the
-over-corrections 1.4 and 1.5 were the best of a sweep (plain: 12-26 iterations, these: 9-21,
-on the measured PPEs below).
+over-corrections 1.4 and 1.5 were the best of a sweep of these constants on the PPEs below
+(fewer iterations than plain corrections on each).
 
 Measured (`python benchmarks/bench_pressure_solve.py --parts multigrid`, docs/benchmarks.md),
 to a relative residual of 1e-8 from the solver's warm start: 10-11 iterations at 2.4k-10k rows
@@ -389,10 +389,12 @@ def _coarse_cycle(row0, nz0, ptr, col, val, agg, chol, ok, R, Z, rem):
 
 
 @njit(cache=True)
-def _fine_cycle(dg, lp, li, ld, la, up, ui, ud, agg0, coarse, r, z, R, Z, rem):
+def _fine_cycle(fine, coarse, work, r, z):
     """z = B r: forward Gauss-Seidel from zero, the residual -U z restricted, the coarse
     correction, a backward Gauss-Seidel sweep."""
+    dg, lp, li, ld, la, up, ui, ud, agg0 = fine
     row0, nz0, ptr, col, val, agg, chol, ok = coarse
+    R, Z, rem = work
     n = r.size
     rc = R[:row0[1]]
     rc[:] = 0.0
@@ -423,6 +425,22 @@ def _fine_cycle(dg, lp, li, ld, la, up, ui, ud, agg0, coarse, r, z, R, Z, rem):
 
 
 @njit(cache=True)
+def _hierarchy(indptr, indices, data, px, py, dirichlet, cell):
+    """What a cycle needs, built once a solve: the fine matrix split (with each lower entry's
+    column aggregate, la), the coarse levels, and the cycle's work vectors."""
+    dg, lp, li, ld, up, ui, ud = _split(indptr, indices, data)
+    agg0, row0, nz0, ptr, col, val, agg, chol, ok = build_coarse(indptr, indices, data, px, py,
+                                                                 dirichlet, cell)
+    la = np.empty(li.size, np.int32)
+    for k in range(li.size):
+        la[k] = agg0[li[k]]
+    fine = (dg, lp, li, ld, la, up, ui, ud, agg0)
+    coarse = (row0, nz0, ptr, col, val, agg, chol, ok)
+    work = (np.zeros(row0[-1]), np.zeros(row0[-1]), np.zeros(row0.size, np.int64))
+    return fine, coarse, work
+
+
+@njit(cache=True)
 def pcg_multigrid(indptr, indices, data, b, x, rtol, maxiter, px, py, dirichlet, cell):
     """CG on A x = b preconditioned by one cycle of the cell-aggregation multigrid (module
     docstring), from the start x; stops when the true residual ||b - A x|| <= rtol ||b||.
@@ -433,24 +451,15 @@ def pcg_multigrid(indptr, indices, data, b, x, rtol, maxiter, px, py, dirichlet,
     if bnorm == 0.0:
         x[:] = 0.0
         return 0, 0.0, 0
-    dg, lp, li, ld, up, ui, ud = _split(indptr, indices, data)
-    agg0, row0, nz0, ptr, col, val, agg, chol, ok = build_coarse(indptr, indices, data, px, py,
-                                                                 dirichlet, cell)
-    coarse = (row0, nz0, ptr, col, val, agg, chol, ok)
-    la = np.empty(li.size, np.int32)
-    for k in range(li.size):
-        la[k] = agg0[li[k]]
-    levels = row0.size
-    rem = np.zeros(levels, np.int64)
-    R = np.zeros(row0[-1])
-    Z = np.zeros(row0[-1])
+    fine, coarse, work = _hierarchy(indptr, indices, data, px, py, dirichlet, cell)
+    levels = coarse[0].size
     r = np.empty(n)
     _matvec(indptr, indices, data, x, r)
     for i in range(n):
         r[i] = b[i] - r[i]
     z = np.empty(n)
     q = np.empty(n)
-    _fine_cycle(dg, lp, li, ld, la, up, ui, ud, agg0, coarse, r, z, R, Z, rem)
+    _fine_cycle(fine, coarse, work, r, z)
     pvec = z.copy()
     rz = np.dot(r, z)
     rr = np.dot(r, r)
@@ -467,7 +476,7 @@ def pcg_multigrid(indptr, indices, data, b, x, rtol, maxiter, px, py, dirichlet,
             if tr <= tol2:
                 break
             rr = tr
-            _fine_cycle(dg, lp, li, ld, la, up, ui, ud, agg0, coarse, r, z, R, Z, rem)
+            _fine_cycle(fine, coarse, work, r, z)
             pvec[:] = z
             rz = np.dot(r, z)
         _matvec(indptr, indices, data, pvec, q)
@@ -480,7 +489,7 @@ def pcg_multigrid(indptr, indices, data, b, x, rtol, maxiter, px, py, dirichlet,
             x[i] += a * pvec[i]
             r[i] -= a * q[i]
             rr += r[i] * r[i]
-        _fine_cycle(dg, lp, li, ld, la, up, ui, ud, agg0, coarse, r, z, R, Z, rem)
+        _fine_cycle(fine, coarse, work, r, z)
         rz_new = np.dot(r, z)
         beta = rz_new / rz
         rz = rz_new
@@ -495,15 +504,7 @@ def pcg_multigrid(indptr, indices, data, b, x, rtol, maxiter, px, py, dirichlet,
 @njit(cache=True)
 def multigrid_cycle(indptr, indices, data, px, py, dirichlet, cell, r):
     """One cycle of the preconditioner applied to r, z = B r (tests, diagnostics)."""
-    dg, lp, li, ld, up, ui, ud = _split(indptr, indices, data)
-    agg0, row0, nz0, ptr, col, val, agg, chol, ok = build_coarse(indptr, indices, data, px, py,
-                                                                 dirichlet, cell)
-    la = np.empty(li.size, np.int32)
-    for k in range(li.size):
-        la[k] = agg0[li[k]]
-    R = np.zeros(row0[-1])
-    Z = np.zeros(row0[-1])
+    fine, coarse, work = _hierarchy(indptr, indices, data, px, py, dirichlet, cell)
     z = np.empty(r.size)
-    _fine_cycle(dg, lp, li, ld, la, up, ui, ud, agg0, (row0, nz0, ptr, col, val, agg, chol, ok),
-                r, z, R, Z, np.zeros(row0.size, np.int64))
+    _fine_cycle(fine, coarse, work, r, z)
     return z

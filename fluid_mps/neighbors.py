@@ -150,7 +150,8 @@ def _neighbor_csr(x, y, n_rows, cell_start, order, cid, ncx, ncy, radius, r_min,
 
 class NeighborSearch:
     """Cell-linked list + CSR neighbour lists with work arrays kept between steps (allocating
-    some 10 MB each step cost more than the search itself at 10k particles)."""
+    some 10 MB each step cost more than the search itself at 10k particles). The arrays hold
+    `cap` pairs a row on average and double when the pairs outgrow them."""
 
     def __init__(self, radius: float, r_min: float, box: tuple[float, float, float, float],
                  cap: int = 64, mirror_x: float | None = None) -> None:

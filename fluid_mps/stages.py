@@ -296,8 +296,8 @@ class PressureSolve(Stage):
     background cells (fluid_mps/multigrid.py) or by SSOR (`solver`; "auto": SSOR below
     MULTIGRID_ROWS rows, where it is as fast or faster, the multigrid from there),
     warm-started from the last pressure (`warm_start`: in a coupling re-iteration, the
-    committed one or the previous pass's solution); the dummy particles take their parent's pressure plus the hydrostatic and
-    wall-acceleration difference (Neumann wall condition)."""
+    committed one or the previous pass's solution); the dummy particles take their parent's
+    pressure plus the hydrostatic and wall-acceleration difference (Neumann wall condition)."""
 
     name: ClassVar[str] = "pressure_solve"
     equation: ClassVar[str] = "Eq. 2.1.9"
