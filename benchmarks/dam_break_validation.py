@@ -5,8 +5,10 @@ run-up stays inside; `--tank-length L` makes it L a wide). The front is the larg
 particles within 2 l0 of the floor. RMS of Z over the experimental points whose front stays a
 quarter of a column short of the far wall, Z_exp <= L - 0.25 (in the 4a tank the five points
 with T <= 3; in an 8a tank all ten): raw, and after fitting one constant start delay
-0 <= dT <= 0.5 (the experiment's gate release), Z_sim(T - dT) vs Z_exp(T).
-The run continues to T_end (default 10) and reports NaN/errors, the peak pressure over
+0 <= dT <= 0.5 (the experiment's gate release), Z_sim(T - dT) vs Z_exp(T). `rms_by_series`
+gives the same two against every shipped front series (cosim.validation.references.
+DAM_BREAK_FRONTS: Martin & Moyce's wider column, Koshizuka & Oka's experiment and their MPS;
+benchmarks/dam_break_references.py tables them). The run continues to T_end (default 10) and reports NaN/errors, the peak pressure over
 10 rho g (2a) (a spike) and the T it comes at, the far-wall impact's own peak (T <= 3.5),
 particles through walls and CG iterations.
 
@@ -32,38 +34,36 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np
 
-from cosim.validation.references import MARTIN_MOYCE_CSV
+from cosim.validation.references import DAM_BREAK_FRONTS, dam_break_front
 from fluid_mps.builder import build_tank_scene
 from fluid_mps.errors import FluidError
 
 A = 0.146
 G = 9.81
-DATA = MARTIN_MOYCE_CSV
+TARGET_SERIES = "martin_moyce"   # the series the one-scheme targets are set against
 
 
 from common import mps_options  # noqa: E402  (benchmarks/ is on sys.path when run)
-
-def load_experiment() -> tuple[np.ndarray, np.ndarray]:
-    d = np.loadtxt(DATA, delimiter=",", comments="#", skiprows=4)
-    return d[:, 0], d[:, 1]
 
 
 TANK_LENGTH = 4.0   # tank width in column widths a (the far wall at x = 4a)
 WALL_MARGIN = 0.25  # experimental points within this many a of the far wall are not compared
 
 
-def rms_points(tank_length: float = TANK_LENGTH) -> tuple[np.ndarray, np.ndarray]:
-    """The experimental points the front RMS is taken over: Z_exp <= tank_length - WALL_MARGIN
-    (the simulated front cannot pass the far wall; in the 4a tank, T <= 2.95)."""
-    Te, Ze = load_experiment()
+def rms_points(tank_length: float = TANK_LENGTH, series: str = TARGET_SERIES
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """The points of a front series (cosim.validation.references.DAM_BREAK_FRONTS) the front RMS
+    is taken over: Z <= tank_length - WALL_MARGIN (the simulated front cannot pass the far wall;
+    in the 4a tank, Martin & Moyce's T <= 2.95)."""
+    Te, Ze = dam_break_front(series)
     m = Ze <= tank_length - WALL_MARGIN
     return Te[m], Ze[m]
 
 
-def front_rms(T: np.ndarray, Z: np.ndarray, tank_length: float = TANK_LENGTH
-              ) -> tuple[float, float, float]:
-    """(raw RMS, delayed RMS, best delay dT) of the simulated front against the experiment."""
-    Te, Ze = rms_points(tank_length)
+def front_rms(T: np.ndarray, Z: np.ndarray, tank_length: float = TANK_LENGTH,
+              series: str = TARGET_SERIES) -> tuple[float, float, float]:
+    """(raw RMS, delayed RMS, best delay dT) of the front Z(T) against a series' points."""
+    Te, Ze = rms_points(tank_length, series)
 
     def rms(dT: float) -> float:
         return float(np.sqrt(np.mean((np.interp(Te - dT, T, Z) - Ze) ** 2)))
@@ -72,6 +72,16 @@ def front_rms(T: np.ndarray, Z: np.ndarray, tank_length: float = TANK_LENGTH
     errs = np.array([rms(d) for d in delays])
     k = int(np.argmin(errs))
     return rms(0.0), float(errs[k]), float(delays[k])
+
+
+def by_series(T: np.ndarray, Z: np.ndarray, tank_length: float = TANK_LENGTH) -> dict:
+    """{series: {raw, delayed, delay, points}} of the front Z(T) against every shipped series."""
+    out = {}
+    for name in DAM_BREAK_FRONTS:
+        raw, delayed, delay = front_rms(T, Z, tank_length, name)
+        out[name] = {"raw": raw, "delayed": delayed, "delay": delay,
+                     "points": int(len(rms_points(tank_length, name)[0]))}
+    return out
 
 
 FIRST_IMPACT_T = 3.5   # the surge reaches the far wall at T ~ 3 and has risen up it by 3.5
@@ -119,6 +129,7 @@ def run(resolution: int, scheme_name: str, t_end: float, option_items: list[str]
             "n_particles": fluid.n_particles, "n_fluid": fluid.n_fluid, "steps": fluid.step,
             "T_reached": float(T[-1]), "wall_time_s": wall,
             "wall_time_to_T3_s": wall_t3, "rms_raw": raw, "rms_delayed": delayed, "delay": delay,
+            "rms_by_series": by_series(T, Z, tank_length),
             "peak_pressure_over_10rhog2a": p_max / p_limit, "peak_T": T_peak,
             # the window T <= FIRST_IMPACT_T is the 4a tank's far-wall impact only
             "first_impact_peak_over_10rhog2a": (p_first / p_limit if tank_length == TANK_LENGTH

@@ -389,6 +389,21 @@ def wedge_drop_theory(out: Outputs, row: Row) -> tuple[str, dict]:
     return _against_mlm(out, r"((?:\|[^\n]*\n)+)", "the water's impulse")
 
 
+def dam_break_references(out: Outputs, row: Row) -> tuple[str, dict]:
+    """The default's front against Koshizuka & Oka's MPS at a/40 and a/80, and its a/80 front
+    against the target series (benchmarks/dam_break_references.py's table)."""
+    _all_ok(out)
+    cells = {}
+    for n in (40, 80):
+        line = _search(rf"^\| cosim `default`, a/{n} \|(.*)\|$", out.out(), f"the a/{n} row")
+        cells[n] = [c.strip() for c in line.group(1).split("|")]
+    mps = [float(cells[n][-1].split("/")[0]) for n in (40, 80)]
+    raw, delayed = (float(v) for v in cells[80][0].split("(")[0].split("/"))
+    return (f"`default` against Koshizuka & Oka's MPS: RMS of Z {mps[0]:.3f} / {mps[1]:.3f} at "
+            f"a/40 / a/80; the a/80 front against Martin & Moyce's points: raw {raw:.3f}, "
+            f"delayed {delayed:.3f}"), {"against_mps": mps, "a80_raw": raw, "a80_delayed": delayed}
+
+
 def half_domain(out: Outputs, row: Row) -> tuple[str, dict]:
     _all_ok(out)
     m = _search(r"Speed-up: (\S+)x\. Peak acceleration after contact: half (\S+) against full "
@@ -494,6 +509,15 @@ REGISTRY: list[Row] = [
         "[benchmarks.md](benchmarks.md), [mps.md](mps.md)",
         (Step("python benchmarks/dam_break_validation.py --resolution 40 --t-end 10"),),
         dam_break, 90),
+    Row("dam_break_references",
+        "Dam break front against every shipped series (Martin & Moyce's two columns, Koshizuka "
+        "& Oka's experiment and MPS) and PySPH's WCSPH and EDAC",
+        "`default` against Koshizuka & Oka's MPS: RMS of Z 0.028 / 0.013 at a/40 / a/80; the "
+        "a/80 front against Martin & Moyce's points: raw 0.271, delayed 0.053",
+        "`python benchmarks/dam_break_references.py --reuse runs/dam_break_references`",
+        "[benchmarks.md](benchmarks.md#the-front-against-every-shipped-series)",
+        (Step("python benchmarks/dam_break_references.py --reuse runs/dam_break_references"),),
+        dam_break_references, 420),
     Row("study_dam_break", "Dam break study; `study_dam_break.png`",
         "delayed front RMS 0.09143 / 0.07956 / 0.03901 at a/10, a/20, a/40 (to T = 3.2); "
         "observed order 0.614",

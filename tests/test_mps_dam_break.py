@@ -46,6 +46,35 @@ def test_dam_break_front_coarse():
     assert r["peak_pressure_over_10rhog2a"] < 1.0
 
 
+def test_default_front_reproduces_koshizuka_and_okas_mps():
+    """The default's a/40 front against Koshizuka & Oka's (1996) own MPS front of the same
+    column (L = 0.146 m, the dam_break case's a; cosim/validation/references_data): measured RMS
+    of Z 0.028 (0.070 at a/20). Two computed fronts of this collapse agree better with each other
+    than the experiments do (Martin & Moyce's a = 2.25 in column against their a = 1.125 in
+    points: 0.073 by the same metric), and both run ahead of every experiment (the default:
+    0.25-0.31 raw against each of them; docs/benchmarks.md, DAM BREAK REFERENCES)."""
+    from cosim.validation.references import dam_break_front
+
+    r = run(40, "default", 3.2)
+    assert r["error"] is None
+    by = r["rms_by_series"]
+    T, Z = dam_break_front("martin_moyce_large")
+    scatter = front_rms(np.r_[0.0, T], np.r_[1.0, Z], 4.0, "martin_moyce")[0]
+    assert by["koshizuka_oka_mps"]["raw"] < scatter
+    for name in ("martin_moyce", "martin_moyce_large", "koshizuka_oka_experiment"):
+        assert by["koshizuka_oka_mps"]["raw"] < by[name]["raw"], name
+
+
+@pytest.mark.slow
+def test_default_front_converges_onto_koshizuka_and_okas_mps():
+    """Refined, the default's front comes closer to Koshizuka & Oka's MPS front (measured RMS of
+    Z 0.028 at a/40, 0.013 at a/80) while its raw RMS against the Martin & Moyce points grows
+    (0.252 -> 0.271): the converged inviscid front lies above the targets' raw bar of 0.25."""
+    coarse, fine = (run(n, "default", 3.2)["rms_by_series"] for n in (40, 80))
+    assert fine["koshizuka_oka_mps"]["raw"] < 0.75 * coarse["koshizuka_oka_mps"]["raw"]
+    assert fine["martin_moyce"]["raw"] > coarse["martin_moyce"]["raw"]
+
+
 @pytest.mark.slow
 def test_dam_break_front_a40_to_T10():
     r = run(40, "paper", 10.0)

@@ -20,6 +20,25 @@ def test_martin_moyce_data():
     assert (T[-1], Z[-1]) == (5.316, 6.717)
 
 
+def test_every_shipped_front_series():
+    """Each series of DAM_BREAK_FRONTS is the n^2 = 2 collapse: its front starts within a
+    quarter column of Z = 1 and advances, on average slower than the inviscid shallow-water
+    front of Ritter's solution, 2 sqrt(g 2a), which is dZ/dT = 2 in these variables; the
+    target series is martin_moyce() itself; an unknown name lists the shipped ones."""
+    assert list(ref.DAM_BREAK_FRONTS)[0] == "martin_moyce"
+    for name, (file, label) in ref.DAM_BREAK_FRONTS.items():
+        T, Z = ref.dam_break_front(name)
+        assert len(T) >= 9 and np.all(np.diff(T) > 0) and np.all(np.diff(Z) > 0), name
+        assert 0.99 <= Z[0] <= 1.25 and T[0] <= 0.85, name
+        assert (Z[-1] - Z[0]) / (T[-1] - T[0]) < 2.0, name
+        assert file.endswith(".csv") and label
+    T, Z = ref.dam_break_front("martin_moyce")
+    T0, Z0 = ref.martin_moyce()
+    assert np.array_equal(T, T0) and np.array_equal(Z, Z0)
+    with pytest.raises(ValueError, match="martin_moyce_large"):
+        ref.dam_break_front("martin_moyse")
+
+
 def _synthetic_run(delay, T_end=4.0, n=400):
     """A 'simulation' that is the experiment itself shifted earlier by `delay` in T.
 

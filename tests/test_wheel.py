@@ -105,7 +105,10 @@ def test_the_wheel_carries_the_cases_hulls_and_reference_data(wheel):
         assert f"cosim/cases/{case}.toml" in names, case
     for hull in shipped_sections():
         assert f"cosim/cases/hulls/{hull}.toml" in names, hull
-    assert "cosim/validation/references_data/dam_break_martin_moyce.csv" in names
+    from cosim.validation.references import DAM_BREAK_FRONTS
+
+    for file, _ in DAM_BREAK_FRONTS.values():
+        assert f"cosim/validation/references_data/{file}" in names, file
     assert not any(n.startswith("tests/") for n in names)
 
 

@@ -5,7 +5,8 @@ docs/references.md collects them with the provenance and uncertainty of every nu
 
 Contents
 --------
-- Dam break (Martin & Moyce 1952): :func:`martin_moyce`, :func:`front_error`.
+- Dam break (Martin & Moyce 1952): :func:`martin_moyce`, :func:`front_error`; the other shipped
+  front series (Koshizuka & Oka 1996, Martin & Moyce's wider column): :func:`dam_break_front`.
 - Hydrostatics: :func:`hydrostatic_pressure`, :func:`hydrostatic_error`.
 - Wedge water entry at constant velocity, 2D, per metre of span, before chine wetting:
   Wagner (1932) :func:`wagner_half_width`, :func:`wagner_pressure`, :func:`wagner_force`;
@@ -32,6 +33,8 @@ from cosim.interfaces import GRAVITY
 __all__ = [
     "MARTIN_MOYCE_CSV",
     "martin_moyce",
+    "DAM_BREAK_FRONTS",
+    "dam_break_front",
     "front_error",
     "hydrostatic_pressure",
     "hydrostatic_error",
@@ -59,7 +62,23 @@ RHO_WATER = 1000.0
 
 #: The one source of truth for the experiment's numbers: package data
 #: (cosim/validation/references_data/), found through importlib.resources in a checkout and in a wheel.
-MARTIN_MOYCE_CSV = Path(str(files("cosim.validation") / "references_data" / "dam_break_martin_moyce.csv"))
+REFERENCES_DATA = files("cosim.validation") / "references_data"
+MARTIN_MOYCE_CSV = Path(str(REFERENCES_DATA / "dam_break_martin_moyce.csv"))
+
+#: Every surge-front series of the n^2 = 2 column the project ships: name -> (file, label). The
+#: first is the experiment the dam-break targets are set against; the others are the same
+#: experiment with a column twice as wide, Koshizuka & Oka's experiment at the dam_break case's own
+#: size, and their MPS simulation of it (a computed front, not a measurement). docs/references.md
+#: section 1 compares them with each other.
+DAM_BREAK_FRONTS = {
+    "martin_moyce": ("dam_break_martin_moyce.csv", "Martin & Moyce (1952), a = 1.125 in"),
+    "martin_moyce_large": ("dam_break_martin_moyce_large.csv",
+                           "Martin & Moyce (1952), a = 2.25 in"),
+    "koshizuka_oka_experiment": ("dam_break_koshizuka_oka_experiment.csv",
+                                 "Koshizuka & Oka (1996), experiment, L = 0.146 m"),
+    "koshizuka_oka_mps": ("dam_break_koshizuka_oka_mps.csv",
+                          "Koshizuka & Oka (1996), MPS, L = 0.146 m"),
+}
 
 
 def martin_moyce(path: str | Path | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -67,16 +86,30 @@ def martin_moyce(path: str | Path | None = None) -> tuple[np.ndarray, np.ndarray
 
     Returns ``(T, Z)`` with T = t sqrt(2 g / a) and Z = x_front / a, x measured from the wall
     behind the column (so Z = 1 at T = 0). Source: Martin, J.C. & Moyce, W.J. (1952) Phil.
-    Trans. R. Soc. Lond. A 244, 312-324, Table 2 (a = 1.125 in); the numbers are read from
+    Trans. R. Soc. Lond. A 244, 312-324, Figure 3 (a = 1.125 in); the numbers are read from
     ``cosim/validation/references_data/dam_break_martin_moyce.csv`` (package data, transcribed from the
-    public table in PySPH's examples, db_exp_data.py), the only copy in the project.
+    public table in PySPH's examples, db_exp_data.py), the only copy in the project. The other
+    shipped series: :func:`dam_break_front`.
     """
-    path = Path(path) if path is not None else MARTIN_MOYCE_CSV
+    return _front_csv(Path(path) if path is not None else MARTIN_MOYCE_CSV)
+
+
+def dam_break_front(name: str) -> tuple[np.ndarray, np.ndarray]:
+    """``(T, Z)`` of one shipped surge-front series of the n^2 = 2 column (:data:`DAM_BREAK_FRONTS`),
+    in the variables of :func:`martin_moyce`; each file's header names its source."""
+    if name not in DAM_BREAK_FRONTS:
+        raise ValueError(f"unknown dam-break front series {name!r}; the shipped ones: "
+                         f"{', '.join(DAM_BREAK_FRONTS)}")
+    return _front_csv(Path(str(REFERENCES_DATA / DAM_BREAK_FRONTS[name][0])))
+
+
+def _front_csv(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """Rows 'T,Z' of a front file, sorted by T ('#' comments and the header line skipped)."""
     if not path.is_file():
         raise FileNotFoundError(
-            f"Martin & Moyce data not found at {path}"
+            f"dam-break front data not found at {path}"
             + ("; it is package data of cosim (cosim/validation/references_data/): reinstall cosim"
-               if path == MARTIN_MOYCE_CSV else ""))
+               if path.parent == Path(str(REFERENCES_DATA)) else ""))
     rows = []
     for line in path.read_text().splitlines():
         line = line.strip()
