@@ -14,7 +14,7 @@ corrector), shifting, rest (collisions, wall penetration, checks, bookkeeping).
         # pressure solvers, each run in its own process for its peak memory; prints the table
         # with the log-log slopes and writes OUT/scaling.md and OUT/scaling.json
     python benchmarks/bench_mps.py --pysph-case
-        # the PySPH comparison: the dam break at a/50 to T = 3.145 as `cosim run` end to end and,
+        # the PySPH comparison: the dam break at a/33 to T = 3.145 as `cosim run` end to end and,
         # if PySPH is installed, its WCSPH example on 2 threads (the wall times and their ratio)
 """
 
@@ -87,24 +87,31 @@ def bench(resolution: int, steps: int, warmup: int, solver: str | None = None, *
 
 
 PYSPH_T = 3.145      # T = t sqrt(2 g / a) of the comparison
-PYSPH_CMD = ["pysph", "run", "dam_break_2d", "--openmp", "--h-factor", "1.5"]
-# PySPH's WCSPH dam break (Gomez-Gesteira et al. 2010): column 1 m x 2 m, dx = h / 1.3 =
-# 0.039 / 1.5 / 1.3 = 0.02 m: a/50, 5,151 fluid particles; run to T = PYSPH_T
+PYSPH_RESOLUTION = 33   # a / l0 on both sides (PySPH's default spacing is a/33.3)
+# PySPH's WCSPH dam break example (Gomez-Gesteira et al. 2010): column 1 m x 2 m at
+# dx = 1 / PYSPH_RESOLUTION m (about its default spacing, 0.03 m), run to T = PYSPH_T. The speed issue's figure was a/50 (dx = 0.02 m, 30.3 s with an older PySPH); PySPH
+# 1.0b2 on this project's machine does not run that example finer than its default (2026-12-25:
+# its time step fell to 1e-10 s by t = 0.066 s at dx = 0.02, and it stopped with a segmentation
+# fault at dx = 0.025 and 0.015), so both sides run a/33.
+PYSPH_CMD = ["pysph", "run", "dam_break_2d", "--openmp", "--dx", f"{1 / PYSPH_RESOLUTION:.6g}"]
+PYSPH_TIMEOUT_S = 900
 
 
 def pysph_case() -> dict:
-    """The dam break of the PySPH comparison, a/50 to T = 3.145, as a user runs each: `cosim run
+    """The dam break of the PySPH comparison, a/33 to T = 3.145, as a user runs each: `cosim run
     dam_break` end to end (start-up, outputs, snapshots and checks included) and, if PySPH is
-    installed, its WCSPH example on 2 OpenMP threads, one after the other."""
+    installed, its WCSPH example on 2 OpenMP threads, one after the other. PySPH's column is
+    1 + dx wide (its block starts one spacing off the wall), so its T uses that width."""
     import shutil
     import subprocess
     import tempfile
 
     t_end = PYSPH_T / np.sqrt(2 * G / A)
-    out: dict = {"case": f"dam break a/50 to T = {PYSPH_T}"}
+    out: dict = {"case": f"dam break a/{PYSPH_RESOLUTION} to T = {PYSPH_T}"}
     with tempfile.TemporaryDirectory() as tmp:
-        cmd = ["cosim", "run", "dam_break", "--set", f"fluid.spacing={A / 50!r}", "--set",
-               f"case.end_time={t_end:.6f}", "--out", f"{tmp}/cosim", "--force", "--quiet"]
+        cmd = ["cosim", "run", "dam_break", "--set", f"fluid.spacing={A / PYSPH_RESOLUTION!r}",
+               "--set", f"case.end_time={t_end:.6f}", "--out", f"{tmp}/cosim", "--force",
+               "--quiet"]
         t0 = time.perf_counter()
         subprocess.run(cmd, check=True, capture_output=True)
         out["cosim_command"] = " ".join(cmd[:-4])
@@ -112,17 +119,22 @@ def pysph_case() -> dict:
         summary = json.loads(Path(f"{tmp}/cosim/summary.json").read_text())
         out["n_particles"], out["steps"] = summary["n_particles"], summary["steps"]
         if shutil.which("pysph") is None:
-            out["pysph"] = ("not installed (no `pysph` command): pip install pysph, then rerun "
-                            "this command. On 2026-12-22 it did not build on this project's "
-                            "machine (Python 3.11: Cython 3 rejects its sources; with Cython < 3, "
-                            "cyarray and compyle installed first and --no-build-isolation its "
-                            "wheel build still failed)")
+            out["pysph"] = "not installed (no `pysph` command): pip install pysph, then rerun"
             return out
-        cmd = PYSPH_CMD + ["--tf", f"{PYSPH_T / np.sqrt(2 * G / 1.0):.4f}", "-d", f"{tmp}/pysph"]
-        t0 = time.perf_counter()
-        subprocess.run(cmd, check=True, capture_output=True, env={**os.environ,
-                                                                   "OMP_NUM_THREADS": "2"})
+        width = 1.0 + 1.0 / PYSPH_RESOLUTION
+        cmd = PYSPH_CMD + ["--tf", f"{PYSPH_T / np.sqrt(2 * G / width):.4f}", "-d",
+                           f"{tmp}/pysph"]
         out["pysph_command"] = " ".join(cmd[:-2])
+        t0 = time.perf_counter()
+        try:
+            done = subprocess.run(cmd, capture_output=True, text=True, timeout=PYSPH_TIMEOUT_S,
+                                  env={**os.environ, "OMP_NUM_THREADS": "2"})
+        except subprocess.TimeoutExpired:
+            out["pysph"] = f"did not finish in {PYSPH_TIMEOUT_S} s"
+            return out
+        if done.returncode != 0:
+            out["pysph"] = f"failed (exit {done.returncode}): {done.stderr.strip()[-300:]}"
+            return out
         out["pysph_wall_s"] = time.perf_counter() - t0
         out["ratio"] = out["cosim_wall_s"] / out["pysph_wall_s"]
     return out
