@@ -7,7 +7,7 @@ import pytest
 from matplotlib.image import imread
 
 from cosim.io.output import ResultsWriter, read_results, write_summary, SUMMARY_KEYS
-from cosim.io.plot import (MARTIN_MOYCE_LABEL, panels_for, plot_runs, snapshots_figure,
+from cosim.io.plot import (panels_for, plot_runs, snapshots_figure,
                         time_histories_figure)
 from cosim.validation.references import martin_moyce
 from cosim.io.snapshots import SnapshotSeries
@@ -178,6 +178,9 @@ def test_runs_without_frames_share_a_panel_at_the_same_tank_position(tmp_path):
 
 
 def test_dam_break_front_overlays_martin_moyce(tmp_path):
+    from cosim.validation.references import DAM_BREAK_FRONTS, dam_break_front
+
+    MARTIN_MOYCE_LABEL = DAM_BREAK_FRONTS["martin_moyce"][1]
     a = 0.146
     run = _run(tmp_path / "db", steps=400, front_width=a)  # t to 0.399 s: T = 0.399 sqrt(2g/a) = 4.6
     ax = _figure([run])["fluid/front"]
@@ -191,6 +194,11 @@ def test_dam_break_front_overlays_martin_moyce(tmp_path):
     np.testing.assert_allclose(line.get_ydata(), Z[keep])
     assert MARTIN_MOYCE_LABEL not in [ln.get_label() for ln in _figure([_run(tmp_path / "w")])
                                       ["body/force"].get_lines()]
+    # every shipped series is drawn, each under its own label, within the run's time range
+    drawn = {ln.get_label(): ln for ln in ax.get_lines()}
+    for name, (_, label) in DAM_BREAK_FRONTS.items():
+        T, _ = dam_break_front(name)
+        assert np.array_equal(drawn[label].get_xdata(), T[T <= t_end]), name
 
 
 def _tank(width=1.0, height=0.6, l0=0.01):

@@ -222,8 +222,9 @@ def _legend(fig: Figure, axes: list) -> None:
                 handles.append(h)
                 names.append(lab)
     if names:
-        fig.legend(handles, names, loc="outside upper center", ncols=min(len(names), 4),
-                   fontsize="small", frameon=False)
+        wide = max(len(n) for n in names) > 24      # long labels (the front series): two columns
+        fig.legend(handles, names, loc="outside upper center",
+                   ncols=min(len(names), 2 if wide else 4), fontsize="small", frameon=False)
 
 
 @dataclass
@@ -342,22 +343,30 @@ def time_histories_figure(panels: list[str], results: list[dict], labels: list[s
     return fig
 
 
-MARTIN_MOYCE_LABEL = "Martin & Moyce (1952)"
+_FRONT_STYLES = {  # the shipped front series: experiments as markers, the computed one as a line
+    "martin_moyce": dict(marker="s", color="k"),
+    "martin_moyce_large": dict(marker="^", color="0.35"),
+    "koshizuka_oka_experiment": dict(marker="o", color="0.55"),
+    "koshizuka_oka_mps": dict(marker="", color="0.45", ls="--", lw=0.9),
+}
 
 
 def _martin_moyce(ax) -> None:
-    """Overlay the experiment's surge front (T, Z) on a front panel, within its time range."""
-    from cosim.validation.references import martin_moyce
+    """Overlay the shipped surge-front series (T, Z) on a front panel, within its time range:
+    Martin & Moyce's two columns and Koshizuka & Oka's experiment as markers, Koshizuka & Oka's
+    MPS as a dashed line (cosim.validation.references.DAM_BREAK_FRONTS)."""
+    from cosim.validation.references import DAM_BREAK_FRONTS, dam_break_front
 
-    try:
-        T, Z = martin_moyce()
-    except (FileNotFoundError, ValueError):  # an installed wheel without the source tree
-        return
     lines = [ln for ln in ax.get_lines() if len(ln.get_xdata())]
-    t_max = max((float(np.nanmax(ln.get_xdata())) for ln in lines), default=float(T[-1]))
-    keep = T <= max(t_max, float(T[0]))
-    ax.plot(T[keep], Z[keep], "ks", ms=3.0, mfc="none", mew=0.8, ls="none",
-            label=MARTIN_MOYCE_LABEL)
+    for name, (_, label) in DAM_BREAK_FRONTS.items():
+        try:
+            T, Z = dam_break_front(name)
+        except (FileNotFoundError, ValueError):  # an installed wheel without the source tree
+            continue
+        t_max = max((float(np.nanmax(ln.get_xdata())) for ln in lines), default=float(T[-1]))
+        keep = T <= max(t_max, float(T[0]))
+        style = {"ms": 3.0, "mfc": "none", "mew": 0.8, "ls": "none", **_FRONT_STYLES[name]}
+        ax.plot(T[keep], Z[keep], label=label, **style)
 
 
 def _time_histories(panels: list[str], results: list[dict], labels: list[str], path: Path) -> Path:
