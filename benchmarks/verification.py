@@ -515,7 +515,7 @@ REGISTRY: list[Row] = [
         "`default` against Koshizuka & Oka's MPS: RMS of Z 0.028 / 0.013 at a/40 / a/80; the "
         "a/80 front against Martin & Moyce's points: raw 0.271, delayed 0.053",
         "`python benchmarks/dam_break_references.py --reuse runs/dam_break_references`",
-        "[benchmarks.md](benchmarks.md#the-front-against-every-shipped-series)",
+        "[benchmarks.md](benchmarks.md#the-dam-break-front-against-every-shipped-series)",
         (Step("python benchmarks/dam_break_references.py --reuse runs/dam_break_references"),),
         dam_break_references, 420),
     Row("study_dam_break", "Dam break study; `study_dam_break.png`",
