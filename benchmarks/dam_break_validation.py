@@ -8,9 +8,9 @@ with T <= 3; in an 8a tank all ten): raw, and after fitting one constant start d
 0 <= dT <= 0.5 (the experiment's gate release), Z_sim(T - dT) vs Z_exp(T). `rms_by_series`
 gives the same two against every shipped front series (cosim.validation.references.
 DAM_BREAK_FRONTS: Martin & Moyce's wider column, Koshizuka & Oka's experiment and their MPS;
-benchmarks/dam_break_references.py tables them). The run continues to T_end (default 10) and reports NaN/errors, the peak pressure over
-10 rho g (2a) (a spike) and the T it comes at, the far-wall impact's own peak (T <= 3.5),
-particles through walls and CG iterations.
+benchmarks/dam_break_references.py tables them). The run continues to T_end (default 10) and
+reports NaN/errors, the peak pressure over 10 rho g (2a) (a spike) and the T it comes at, the
+far-wall impact's own peak (T <= 3.5), particles through walls and CG iterations.
 
     python benchmarks/dam_break_validation.py --resolution 40 [--scheme paper]
         [--t-end 10] [--tank-length 4] [--option KEY=VALUE ...] [--json out.json]
