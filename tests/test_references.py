@@ -98,6 +98,24 @@ def test_front_error_too_short_run_raises():
     ref.front_error(t, x, A, g=G, t_max_T=2.3)
 
 
+def test_front_error_against_another_series():
+    """series= scores against any shipped series: Koshizuka & Oka's MPS front against itself is
+    0, and against Martin & Moyce's points it gives the benchmark table's 0.279 raw / 0.057
+    delayed (benchmarks/dam_break_references.py, its own implementation of the metric)."""
+    T, Z = ref.dam_break_front("koshizuka_oka_mps")
+    t, x = T / np.sqrt(2 * G / A), Z * A
+    same = ref.front_error(t, x, A, g=G, max_delay=0.0, series="koshizuka_oka_mps")
+    assert same["rms_raw"] < 1e-12 and same["delay"] == 0.0
+    # the MPS front ends at the far wall (Z = 3.997, T = 2.943), held there past its last point
+    # as the benchmark's interpolation holds it, to reach Martin & Moyce's T = 2.95
+    t, x = np.r_[t, 3.0 / np.sqrt(2 * G / A)], np.r_[x, x[-1]]
+    mm = ref.front_error(t, x, A, g=G)
+    assert mm["rms_raw"] == pytest.approx(0.279, abs=5e-4)
+    assert mm["rms_delayed"] == pytest.approx(0.057, abs=1e-3)
+    with pytest.raises(ValueError, match="martin_moyce_large"):
+        ref.front_error(t, x, A, g=G, series="koshizuka")
+
+
 def test_front_error_bad_input():
     with pytest.raises(ValueError):
         ref.front_error([0.0, 0.0, 1.0], [A, A, 2 * A], A)

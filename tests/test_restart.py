@@ -59,7 +59,7 @@ def test_split_run_equals_uninterrupted_run_bitwise(tmp_path, case, extra):
     assert SnapshotSeries.resume(split, np.inf).times == SnapshotSeries.resume(whole, np.inf).times
     assert len(list_checkpoints(split)) == KEEP
     if case == "dam_break":  # the front error of the summary needs the whole front history
-        assert "front_rms_raw" in summary
+        assert "front_rms_raw" in summary and "front_rms_koshizuka_oka_mps" in summary
 
 
 def test_restart_from_an_older_checkpoint_truncates_the_rows(tmp_path):

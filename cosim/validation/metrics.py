@@ -4,7 +4,9 @@
 numbers; `error` is the one figure a convergence study plots against wall time:
 
 - dam_break:   surge front Z = x/a against Martin & Moyce (1952), RMS after fitting one start
-               delay (`front_rms_delayed`; also the raw RMS and the delay);
+               delay (`front_rms_delayed`; also the raw RMS and the delay), and the RMS of Z from
+               Koshizuka & Oka's (1996) MPS front of the same column (`front_rms_koshizuka_oka_mps`,
+               no delay: a computed front, the converged inviscid solvers' answer);
 - hydrostatic: the probe's mean over t >= t_start against rho g (H - y_probe), relative
                (`bottom_rel_error`), its spread relative to rho g H, and the largest speed;
 - wedge_entry: the vertical force impulse over 0 < t <= 0.9 t_chine (Wagner) against the modified
@@ -34,8 +36,16 @@ def _front(cfg: CaseConfig, r: dict) -> dict:
         err = front_error(r["time"], r["fluid/front"], a)
     except ValueError as exc:  # a run too short for the experiment's window
         return {"error": math.nan, "note": str(exc)}
-    return {"front_rms_raw": err["rms_raw"], "front_rms_delayed": err["rms_delayed"],
-            "front_delay": err["delay"], "error": err["rms_delayed"]}
+    out = {"front_rms_raw": err["rms_raw"], "front_rms_delayed": err["rms_delayed"],
+           "front_delay": err["delay"], "error": err["rms_delayed"]}
+    # the MPS front starts at T = 0; the results start after the first step, the column at
+    # rest (Z = 1) before it
+    t, x = r["time"], r["fluid/front"]
+    if t[0] > 0.0:
+        t, x = np.r_[0.0, t], np.r_[a, x]
+    out["front_rms_koshizuka_oka_mps"] = front_error(t, x, a, max_delay=0.0,
+                                                     series="koshizuka_oka_mps")["rms_raw"]
+    return out
 
 
 def _hydrostatic(cfg: CaseConfig, r: dict) -> dict:

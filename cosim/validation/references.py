@@ -124,8 +124,9 @@ def _front_csv(path: Path) -> tuple[np.ndarray, np.ndarray]:
 
 
 def front_error(t, x_front, a, g: float = GRAVITY, t_max_T: float = 3.0,
-                max_delay: float = 0.5) -> dict:
-    """Surge-front error of a simulated dam break against Martin & Moyce (1952).
+                max_delay: float = 0.5, series: str = "martin_moyce") -> dict:
+    """Surge-front error of a simulated dam break against Martin & Moyce (1952), or against
+    another shipped front series (``series``, a name of :data:`DAM_BREAK_FRONTS`).
 
     The simulation (time ``t`` in s, front position ``x_front`` in m from the wall behind the
     column of width ``a``) is made dimensionless, T = t sqrt(2 g / a), Z = x / a, and compared
@@ -155,7 +156,7 @@ def front_error(t, x_front, a, g: float = GRAVITY, t_max_T: float = 3.0,
         raise ValueError("front_error: need a > 0, g > 0, max_delay >= 0")
     scale = np.sqrt(2.0 * g / a)
     T_sim, Z_sim = t * scale, x_front / a
-    T_exp, Z_exp = martin_moyce()
+    T_exp, Z_exp = dam_break_front(series)
     keep = T_exp <= t_max_T
     if not np.any(keep):
         raise ValueError(f"front_error: no experimental point has T <= t_max_T = {t_max_T}")
