@@ -178,6 +178,30 @@ def test_resolve_names_the_flag_and_the_allowed_quantities():
     assert "max_stress" in resolve(["all"], load_case("trimaran_soft1"))
 
 
+def test_the_dam_breaks_distance_from_koshizuka_and_okas_mps_front():
+    """front_rms_koshizuka_oka_mps: a dam break's quantity only. A front that is Koshizuka &
+    Oka's MPS front itself is 0 from it, one 0.1 column ahead of it ~0.1; a case without a
+    dam-break reference names why it has none."""
+    from cosim.validation.references import dam_break_front
+
+    cfg = load_case("dam_break")
+    a = cfg.reference.column_width
+    assert "front_rms_koshizuka_oka_mps" in resolve(["all"], cfg, outputs=["fluid/front"])
+    T, Z = dam_break_front("koshizuka_oka_mps")
+    t = np.linspace(1e-3, 3.2, 400) / math.sqrt(2 * 9.81 / a)   # results start after step 1
+    front = np.interp(t * math.sqrt(2 * 9.81 / a), T, Z) * a
+    run = {"time": t, "fluid/front": front}
+    assert evaluate("front_rms_koshizuka_oka_mps", cfg, run) < 1e-3
+    ahead = dict(run, **{"fluid/front": front + 0.1 * a})
+    # 0.1 at each of its 18 points but the first: at T = 0 the column at rest (Z = 1) is the
+    # front before the run's first step, 0.002 from the series' 1.002
+    expected = math.sqrt((17 * 0.1 ** 2 + 0.002 ** 2) / 18)
+    assert evaluate("front_rms_koshizuka_oka_mps", cfg, ahead) == pytest.approx(expected, abs=5e-4)
+    with pytest.raises(ConfigError, match="no reference.kind = .dam_break."):
+        resolve(["front_rms_koshizuka_oka_mps"], load_case("wedge_drop"),
+                outputs=["fluid/front"])
+
+
 def test_cli_study_bad_quantity_exit_2_before_running(tmp_path, capsys):
     assert main(["study", "wedge_drop", "--spacings", "0.04,0.032", "--quantity", "peak_force",
                  "--out", str(tmp_path)]) == 2

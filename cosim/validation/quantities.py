@@ -99,6 +99,12 @@ def _error(cfg, r) -> float:
     return float(case_metrics(cfg, r).get("error", math.nan))
 
 
+def _front_mps(cfg, r) -> float:
+    from cosim.validation.metrics import case_metrics
+
+    return float(case_metrics(cfg, r).get("front_rms_koshizuka_oka_mps", math.nan))
+
+
 QUANTITIES: dict[str, Quantity] = {q.name: q for q in (
     Quantity("peak_heave_acceleration", "m/s^2", "body heave acceleration of largest magnitude",
              _peak_of("body/acceleration"), ("body/acceleration",)),
@@ -122,6 +128,9 @@ QUANTITIES: dict[str, Quantity] = {q.name: q for q in (
              _peak_of("arch/deflection"), ("arch/deflection",)),
     Quantity("max_stress", "Pa", "arch mid-span stress of largest magnitude",
              _peak_of("arch/stress"), ("arch/stress",)),
+    Quantity("front_rms_koshizuka_oka_mps", "-", "dam break: RMS of Z = x/a from Koshizuka & "
+             "Oka's (1996) MPS front of the same column (cosim.validation.metrics; a computed "
+             "front that the inviscid solvers converge onto)", _front_mps, ("fluid/front",)),
     Quantity("error", "-", "the case's error against its [reference] (cosim.validation.metrics; a study "
              "with reference.kind = \"finest\": relative distance of the peaks to the finest run)",
              _error),
@@ -159,6 +168,9 @@ def case_quantities(cfg, outputs: list[str] | None = None) -> list[str]:
     names = [n for n, q in QUANTITIES.items() if all(k in outputs for k in q.needs)]
     if cfg.reference is None:
         names.remove("error")
+    if (cfg.reference is None or cfg.reference.kind != "dam_break") and \
+            "front_rms_koshizuka_oka_mps" in names:
+        names.remove("front_rms_koshizuka_oka_mps")
     if "sensors/pressure" in outputs:
         names += [SENSOR_PREFIX + n for n in sensor_names(cfg)]
     return names
@@ -184,6 +196,10 @@ def resolve(names: list[str], cfg, outputs: list[str] | None = None,
             listed = ", ".join(have + ["all"])
             if name in QUANTITIES and name == "error":
                 why = f"{cfg.case.name} has no [reference], so no error"
+            elif name == "front_rms_koshizuka_oka_mps" and \
+                    (cfg.reference is None or cfg.reference.kind != "dam_break"):
+                why = (f"{name} is a dam break's: {cfg.case.name} has no reference.kind = "
+                       "\"dam_break\"")
             elif name in QUANTITIES:
                 why = (f"{name} needs {', '.join(QUANTITIES[name].needs)}, which "
                        f"{cfg.case.name} does not record")
