@@ -262,6 +262,18 @@ def dam_break_study(rows: list[dict], order: str) -> str:
             f"(to T = 3.2); observed order {order}")
 
 
+def dam_break_mps_convergence(out: Outputs, row: Row) -> tuple[str, dict]:
+    """The study's convergence line of front_rms_koshizuka_oka_mps: values, order, Richardson."""
+    _all_ok(out)
+    m = _search(r"^front_rms_koshizuka_oka_mps\s+-\s+(.*)$", out.out(0), "the quantity's line")
+    cells = m.group(1).split()
+    values = [float(v) for v in cells[:4]]
+    kind, order, extrapolated = cells[4], float(cells[5]), float(cells[6])
+    return (f"RMS of Z from Koshizuka & Oka's MPS front {' / '.join(_g(v) for v in values)} at "
+            f"a/10 / a/20 / a/40 / a/80 ({kind}), observed order {order:g}, Richardson value "
+            f"{_g(extrapolated)}"), {"values": values, "order": order, "extrapolated": extrapolated}
+
+
 def dam_break(out: Outputs, row: Row) -> tuple[str, dict]:
     _all_ok(out)
     r = _json_in(out.out(0))
@@ -454,6 +466,9 @@ SPLIT_TEMPLATE = "python benchmarks/wedge_force_split.py RUN_DIR ..."
 DT_TEMPLATE = "python benchmarks/wedge_dt_study.py --variant V --spacing L0 --dt-max DT"
 HYDRO_TEMPLATE = "python benchmarks/hydrostatic_measure.py --spacing L0"
 GCI_TEMPLATE = "cosim study CASE --spacings L1,L2,L3,L4 --quantity all"
+DAM_BREAK_MPS_STUDY = ("cosim study dam_break --spacings 0.0146,0.0073,0.00365,0.001825 --set "
+                       "case.end_time=0.276 --set output.snapshot_interval=0.0 --quantity "
+                       "front_rms_koshizuka_oka_mps,error")
 PARAVIEW_RUN = "runs/verification/paraview_dam_break"
 PARAVIEW_CMD = (f"cosim run dam_break --out {PARAVIEW_RUN} --force --quiet "
                 "--set fluid.spacing=0.0073 --set case.end_time=0.3 "
@@ -518,6 +533,16 @@ REGISTRY: list[Row] = [
         "[benchmarks.md](benchmarks.md#the-dam-break-front-against-every-shipped-series)",
         (Step("python benchmarks/dam_break_references.py --reuse runs/dam_break_references"),),
         dam_break_references, 420),
+    Row("dam_break_mps_convergence",
+        "Dam break study against Koshizuka & Oka's MPS front (`--quantity "
+        "front_rms_koshizuka_oka_mps`), the default at four spacings",
+        "RMS of Z from Koshizuka & Oka's MPS front 0.1179 / 0.07192 / 0.02841 / 0.01297 at "
+        "a/10 / a/20 / a/40 / a/80 (monotone), observed order 1.49, Richardson value 0.004471",
+        f"`{DAM_BREAK_MPS_STUDY} ...`",
+        "[benchmarks.md](benchmarks.md#the-dam-break-front-against-every-shipped-series)",
+        (Step(DAM_BREAK_MPS_STUDY + " --out runs/verification/study_dam_break_mps",
+              shown=DAM_BREAK_MPS_STUDY + " ..."),),
+        dam_break_mps_convergence, 200),
     Row("study_dam_break", "Dam break study; `study_dam_break.png`",
         "delayed front RMS 0.09143 / 0.07956 / 0.03901 at a/10, a/20, a/40 (to T = 3.2); "
         "observed order 0.614",
