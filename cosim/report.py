@@ -65,6 +65,11 @@ def describe_scene(cfg: CaseConfig) -> dict[str, Any]:
             scene["sensors"] = _sensors(cfg, sensors)
             if any(s["written"] for s in scene["sensors"]):
                 outputs.append("sensors/pressure")
+    if cfg.reference is not None:
+        from cosim.validation.metrics import REFERENCE_TEXT
+
+        scene["reference"] = {"kind": cfg.reference.kind,
+                              "compares": REFERENCE_TEXT[cfg.reference.kind]}
     if cfg.structure is not None:
         s = cfg.structure
         model = structures.get(s.model)
@@ -165,6 +170,9 @@ def format_scene(scene: dict[str, Any]) -> str:
     for i, s in enumerate(scene.get("sensors", [])):
         lines.append(f"  {'sensors' if i == 0 else '':12s} {_sensor_line(s)}")
     lines.append(f"  outputs      {', '.join(scene['outputs'])}")
+    if "reference" in scene:
+        r = scene["reference"]
+        lines.append(f"  reference    {r['kind']}: {r['compares']}")
     if "cost_estimate" in scene:
         c = scene["cost_estimate"]
         lines.append(f"  cost         ~{c['s_per_step'] * 1e3:.3g} ms/step x {c['steps']} steps "

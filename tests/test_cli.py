@@ -25,6 +25,26 @@ def test_check_shipped_case_by_name(capsys):
     assert "508.4265" in out  # Table 1, Soft 1, omega_1
 
 
+def test_check_names_the_reference_and_what_the_summary_reports(capsys):
+    """`cosim check` says what a case with a [reference] is compared against and which
+    summary.json keys that writes; a case without one says nothing of it."""
+    from cosim.validation.metrics import REFERENCE_TEXT
+
+    code, out, err = run_cli(capsys, "check", "dam_break")
+    assert code == 0, err
+    line = [ln for ln in out.splitlines() if ln.startswith("  reference")]
+    assert line == [f"  reference    dam_break: {REFERENCE_TEXT['dam_break']}"]
+    assert "front_rms_koshizuka_oka_mps" in line[0] and "Martin & Moyce" in line[0]
+    code, out, _ = run_cli(capsys, "check", "trimaran_rigid")
+    assert code == 0 and "reference" not in out
+    import dataclasses
+
+    from cosim.config import ReferenceSection
+
+    kind = next(f for f in dataclasses.fields(ReferenceSection) if f.name == "kind")
+    assert set(REFERENCE_TEXT) == set(kind.metadata["choices"])   # every kind is described
+
+
 def test_check_json_rigid_builds_no_arch(capsys):
     code, out, _ = run_cli(capsys, "check", "trimaran_rigid", "--json")
     scene = json.loads(out)

@@ -126,6 +126,22 @@ def _peaks(cfg: CaseConfig, r: dict) -> dict:
 METRICS = {"dam_break": _front, "hydrostatic": _hydrostatic, "wedge_entry": _wedge,
            "finest": _peaks}
 
+#: What each reference kind compares, and the summary.json keys it writes (`cosim check`).
+REFERENCE_TEXT = {
+    "dam_break": "surge front against Martin & Moyce (1952), raw and after one start delay "
+                 "(front_rms_raw, front_rms_delayed = error, front_delay), and against Koshizuka "
+                 "& Oka's (1996) MPS front (front_rms_koshizuka_oka_mps)",
+    "hydrostatic": "the probe's mean against rho g (H + delta - y) (bottom_rel_error, error = "
+                   "|bottom_rel_error|, bottom_rel_std, max_speed_run)",
+    "wedge_entry": "the force impulse over 0 < t <= 0.9 t_chine against MLM and Wagner "
+                   "(force_ratio_mlm, error = |force_ratio_mlm - 1|, force_ratio_wagner, "
+                   "force_ratio_mlm_no_buoyancy, force_slope_ratio_mlm, force_onset_time)",
+    "finest": "peak acceleration and peak arch force against the finest run of a study "
+              "(cosim study; a single run reports the peaks)",
+    "frequency": "the FE arch frequencies against the closed form (Eq. 2.2.5), in a study "
+                 "(cosim study)",
+}
+
 
 def case_metrics(cfg: CaseConfig, results: dict) -> dict:
     """The case's error metric from its results (read with cosim.io.output.read_results)."""
