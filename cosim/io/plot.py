@@ -357,13 +357,13 @@ def _martin_moyce(ax) -> None:
     MPS as a dashed line (cosim.validation.references.DAM_BREAK_FRONTS)."""
     from cosim.validation.references import DAM_BREAK_FRONTS, dam_break_front
 
-    lines = [ln for ln in ax.get_lines() if len(ln.get_xdata())]
+    runs = [float(np.nanmax(ln.get_xdata())) for ln in ax.get_lines() if len(ln.get_xdata())]
     for name, (_, label) in DAM_BREAK_FRONTS.items():
         try:
             T, Z = dam_break_front(name)
         except (FileNotFoundError, ValueError):  # an installed wheel without the source tree
             continue
-        t_max = max((float(np.nanmax(ln.get_xdata())) for ln in lines), default=float(T[-1]))
+        t_max = max(runs, default=float(T[-1]))   # the runs' range, before any series is drawn
         keep = T <= max(t_max, float(T[0]))
         style = {"ms": 3.0, "mfc": "none", "mew": 0.8, "ls": "none", **_FRONT_STYLES[name]}
         ax.plot(T[keep], Z[keep], label=label, **style)

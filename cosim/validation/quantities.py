@@ -29,6 +29,14 @@ class Quantity:
     doc: str
     fn: Callable[..., float]
     needs: tuple[str, ...] = ()
+    reference: str | None = None    # the [reference] it needs: "any", a kind, or None
+
+
+def _has_reference(q: Quantity, cfg) -> bool:
+    """Whether the case has the [reference] the quantity needs."""
+    if q.reference is None:
+        return True
+    return cfg.reference is not None and q.reference in ("any", cfg.reference.kind)
 
 
 def peak_signed(x) -> float:
@@ -130,10 +138,11 @@ QUANTITIES: dict[str, Quantity] = {q.name: q for q in (
              _peak_of("arch/stress"), ("arch/stress",)),
     Quantity("front_rms_koshizuka_oka_mps", "-", "dam break: RMS of Z = x/a from Koshizuka & "
              "Oka's (1996) MPS front of the same column (cosim.validation.metrics; a computed "
-             "front that the inviscid solvers converge onto)", _front_mps, ("fluid/front",)),
+             "front that the inviscid solvers converge onto)", _front_mps, ("fluid/front",),
+             "dam_break"),
     Quantity("error", "-", "the case's error against its [reference] (cosim.validation.metrics; a study "
              "with reference.kind = \"finest\": relative distance of the peaks to the finest run)",
-             _error),
+             _error, reference="any"),
 )}
 
 
@@ -165,12 +174,8 @@ def case_quantities(cfg, outputs: list[str] | None = None) -> list[str]:
         from cosim.report import describe_scene
 
         outputs = describe_scene(cfg)["outputs"]
-    names = [n for n, q in QUANTITIES.items() if all(k in outputs for k in q.needs)]
-    if cfg.reference is None:
-        names.remove("error")
-    if (cfg.reference is None or cfg.reference.kind != "dam_break") and \
-            "front_rms_koshizuka_oka_mps" in names:
-        names.remove("front_rms_koshizuka_oka_mps")
+    names = [n for n, q in QUANTITIES.items()
+             if all(k in outputs for k in q.needs) and _has_reference(q, cfg)]
     if "sensors/pressure" in outputs:
         names += [SENSOR_PREFIX + n for n in sensor_names(cfg)]
     return names
@@ -194,12 +199,11 @@ def resolve(names: list[str], cfg, outputs: list[str] | None = None,
             continue
         if name not in have:
             listed = ", ".join(have + ["all"])
-            if name in QUANTITIES and name == "error":
-                why = f"{cfg.case.name} has no [reference], so no error"
-            elif name == "front_rms_koshizuka_oka_mps" and \
-                    (cfg.reference is None or cfg.reference.kind != "dam_break"):
-                why = (f"{name} is a dam break's: {cfg.case.name} has no reference.kind = "
-                       "\"dam_break\"")
+            if name in QUANTITIES and not _has_reference(QUANTITIES[name], cfg):
+                need = QUANTITIES[name].reference
+                why = (f"{cfg.case.name} has no [reference], so no {name}" if need == "any" else
+                       f"{name} is a {need} case's: {cfg.case.name} has no reference.kind = "
+                       f"\"{need}\"")
             elif name in QUANTITIES:
                 why = (f"{name} needs {', '.join(QUANTITIES[name].needs)}, which "
                        f"{cfg.case.name} does not record")

@@ -63,7 +63,6 @@ RHO_WATER = 1000.0
 #: The one source of truth for the experiment's numbers: package data
 #: (cosim/validation/references_data/), found through importlib.resources in a checkout and in a wheel.
 REFERENCES_DATA = files("cosim.validation") / "references_data"
-MARTIN_MOYCE_CSV = Path(str(REFERENCES_DATA / "dam_break_martin_moyce.csv"))
 
 #: Every surge-front series of the n^2 = 2 column the project ships: name -> (file, label). The
 #: first is the experiment the dam-break targets are set against; the others are the same
@@ -79,6 +78,7 @@ DAM_BREAK_FRONTS = {
     "koshizuka_oka_mps": ("dam_break_koshizuka_oka_mps.csv",
                           "Koshizuka & Oka (1996), MPS, L = 0.146 m"),
 }
+MARTIN_MOYCE_CSV = Path(str(REFERENCES_DATA / DAM_BREAK_FRONTS["martin_moyce"][0]))
 
 
 def martin_moyce(path: str | Path | None = None) -> tuple[np.ndarray, np.ndarray]:
